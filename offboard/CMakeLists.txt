@@ -1,0 +1,1 @@
+# Offboard libraries and the avs-server program.

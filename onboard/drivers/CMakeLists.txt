@@ -1,0 +1,1 @@
+# onboard/drivers: see the module README or header comments.

@@ -1,0 +1,1 @@
+# onboard/hal: see the module README or header comments.

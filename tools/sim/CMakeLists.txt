@@ -1,0 +1,1 @@
+# tools/sim: see the module README or header comments.
