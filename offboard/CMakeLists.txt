@@ -1,1 +1,2 @@
-# Offboard libraries and the avs-server program.
+add_subdirectory(service)
+add_subdirectory(app)

@@ -1,3 +1,5 @@
 add_subdirectory(common)
 add_subdirectory(hal)
 add_subdirectory(drivers)
+add_subdirectory(control)
+add_subdirectory(link)

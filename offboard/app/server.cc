@@ -1,0 +1,93 @@
+#include "offboard/app/server.h"
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/security/server_credentials.h"
+#include "grpcpp/server_builder.h"
+
+namespace avs::offboard::app {
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+AvsServer::AvsServer(ServerConfig config)
+    : config_(std::move(config)),
+      robot_link_(&sessions_, {.heartbeat_period_s = config_.heartbeat_period_s,
+                               .heartbeat_timeout_s = config_.heartbeat_timeout_s}),
+      search_service_(&sessions_, &searches_,
+                      {.token = config_.auth_token, .default_command_timeout_s = config_.command_ack_timeout_s}) {}
+
+AvsServer::~AvsServer() { Shutdown(); }
+
+absl::Status AvsServer::Start() {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  if (config_.tls.enabled()) {
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({ReadFile(config_.tls.key_file), ReadFile(config_.tls.cert_file)});
+    credentials = grpc::SslServerCredentials(ssl);
+  } else {
+    credentials = grpc::InsecureServerCredentials();
+  }
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config_.listen_address, credentials, &port_);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(config_.max_message_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(config_.max_message_bytes));
+  // Keep the robot link alive through NATs and detect dead peers at the transport too.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 1000);
+  builder.RegisterService(&robot_link_);
+  builder.RegisterService(&search_service_);
+  server_ = builder.BuildAndStart();
+  if (server_ == nullptr || port_ == 0) {
+    server_.reset();
+    return absl::UnavailableError(absl::StrCat("cannot listen on '", config_.listen_address,
+                                               "' (address in use or not available)"));
+  }
+  auto* health = server_->GetHealthCheckService();
+  health->SetServingStatus(true);
+  health->SetServingStatus("avs.v1.RobotLink", true);
+  health->SetServingStatus("avs.v1.SearchService", true);
+  ticker_ = std::thread([this] { Tick(); });
+  return absl::OkStatus();
+}
+
+void AvsServer::Tick() {
+  while (!stopping_) {
+    for (const std::string& id : searches_.ExpireTimeouts(service::NowTimestamp())) {
+      absl::StatusOr<avs::v1::Search> search = searches_.Get(id);
+      if (!search.ok()) continue;
+      sessions_.SetActiveSearch(search->robot_id(), "");
+      avs::v1::Command stop;
+      stop.mutable_stop();
+      (void)sessions_.PostCommand(search->robot_id(), stop);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+void AvsServer::Shutdown() {
+  if (stopping_.exchange(true)) return;
+  if (server_ != nullptr) {
+    server_->GetHealthCheckService()->SetServingStatus(false);
+    server_->Shutdown(std::chrono::system_clock::now() +
+                      std::chrono::milliseconds(static_cast<int64_t>(config_.shutdown_grace_s * 1000)));
+    server_->Wait();
+  }
+  if (ticker_.joinable()) ticker_.join();
+}
+
+}  // namespace avs::offboard::app

@@ -1,0 +1,157 @@
+#include "offboard/service/search_service.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "offboard/service/auth.h"
+#include "offboard/service/robot_link_service.h"
+#include "onboard/common/proto_checks.h"
+
+namespace avs::offboard::service {
+namespace {
+
+bool ValidLabel(const std::string& label) {
+  if (label.empty() || label.size() > 64) return false;
+  for (char c : label) {
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  }
+  return true;
+}
+
+grpc::Status Invalid(const std::string& message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+#define AVS_CHECK_AUTH(context)                                                    \
+  if (grpc::Status auth = CheckBearerToken(*(context), options_.token); !auth.ok()) \
+  return auth
+
+}  // namespace
+
+grpc::Status ToGrpc(const absl::Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+}
+
+SearchServiceImpl::SearchServiceImpl(SessionRegistry* sessions, SearchRegistry* searches,
+                                     SearchServiceOptions options)
+    : sessions_(sessions), searches_(searches), options_(std::move(options)) {}
+
+grpc::Status SearchServiceImpl::StartSearch(grpc::ServerContext* context, const avs::v1::StartSearchRequest* request,
+                                            avs::v1::StartSearchResponse* response) {
+  AVS_CHECK_AUTH(context);
+  if (!ValidLabel(request->target_label())) {
+    return Invalid("target_label must be 1-64 characters of [a-z0-9_], e.g. cereal_box");
+  }
+  if (!std::isfinite(request->timeout_s()) || request->timeout_s() < 0) {
+    return Invalid("timeout_s must be a finite number >= 0");
+  }
+  if (!avs::v1::SearchMethod_IsValid(request->method()) || !avs::v1::MapMode_IsValid(request->map_mode())) {
+    return Invalid("unknown method or map_mode");
+  }
+  if (!sessions_->IsConnected(request->robot_id())) {
+    return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                        absl::StrCat("robot '", request->robot_id(), "' is not connected"));
+  }
+  absl::StatusOr<avs::v1::Search> search = searches_->Start(*request, NowTimestamp());
+  if (!search.ok()) return ToGrpc(search.status());
+  sessions_->SetActiveSearch(request->robot_id(), search->search_id());
+  *response->mutable_search() = *search;
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::WatchSearch(grpc::ServerContext* context, const avs::v1::WatchSearchRequest* request,
+                                            grpc::ServerWriter<avs::v1::WatchSearchResponse>* writer) {
+  AVS_CHECK_AUTH(context);
+  uint64_t next = std::max<uint64_t>(request->from_sequence(), 1);
+  while (!context->IsCancelled()) {
+    absl::StatusOr<WatchBatch> batch = searches_->Wait(
+        request->search_id(), next, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
+    if (!batch.ok()) return ToGrpc(batch.status());
+    for (avs::v1::SearchEvent& event : batch->events) {
+      next = event.sequence() + 1;
+      avs::v1::WatchSearchResponse response;
+      *response.mutable_event() = std::move(event);
+      if (!writer->Write(response)) return grpc::Status::CANCELLED;
+    }
+    if (batch->ended) return grpc::Status::OK;
+  }
+  return grpc::Status::CANCELLED;
+}
+
+grpc::Status SearchServiceImpl::GetSearch(grpc::ServerContext* context, const avs::v1::GetSearchRequest* request,
+                                          avs::v1::GetSearchResponse* response) {
+  AVS_CHECK_AUTH(context);
+  absl::StatusOr<avs::v1::Search> search = searches_->Get(request->search_id());
+  if (!search.ok()) return ToGrpc(search.status());
+  *response->mutable_search() = *search;
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::CancelSearch(grpc::ServerContext* context, const avs::v1::CancelSearchRequest* request,
+                                             avs::v1::CancelSearchResponse* response) {
+  AVS_CHECK_AUTH(context);
+  absl::StatusOr<avs::v1::Search> before = searches_->Get(request->search_id());
+  if (!before.ok()) return ToGrpc(before.status());
+  absl::StatusOr<avs::v1::Search> search = searches_->Cancel(request->search_id(), NowTimestamp());
+  if (!search.ok()) return ToGrpc(search.status());
+  if (!IsTerminal(before->state())) {
+    sessions_->SetActiveSearch(search->robot_id(), "");
+    avs::v1::Command stop;
+    stop.mutable_stop();
+    // Best effort: a disconnected robot has already stopped on its link watchdog.
+    (void)sessions_->PostCommand(search->robot_id(), stop);
+  }
+  *response->mutable_search() = *search;
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::GetPlaceMap(grpc::ServerContext* context, const avs::v1::GetPlaceMapRequest* request,
+                                            avs::v1::GetPlaceMapResponse* response) {
+  AVS_CHECK_AUTH(context);
+  if (!sessions_->GetRobot(request->robot_id()).ok()) {
+    return grpc::Status(grpc::StatusCode::NOT_FOUND, absl::StrCat("unknown robot '", request->robot_id(), "'"));
+  }
+  if (place_maps_) {
+    absl::StatusOr<avs::v1::PlaceMap> map = place_maps_(request->robot_id());
+    if (!map.ok()) return ToGrpc(map.status());
+    *response->mutable_place_map() = std::move(*map);
+  } else {
+    response->mutable_place_map()->mutable_header()->set_frame_id("map");
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::ListRobots(grpc::ServerContext* context, const avs::v1::ListRobotsRequest*,
+                                           avs::v1::ListRobotsResponse* response) {
+  AVS_CHECK_AUTH(context);
+  for (avs::v1::Robot& robot : sessions_->ListRobots()) *response->add_robots() = std::move(robot);
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::SendCommand(grpc::ServerContext* context, const avs::v1::SendCommandRequest* request,
+                                            avs::v1::SendCommandResponse* response) {
+  AVS_CHECK_AUTH(context);
+  const avs::v1::Command& command = request->command();
+  if (command.action_case() == avs::v1::Command::ACTION_NOT_SET) return Invalid("command has no action");
+  std::string bad_field;
+  if (!common::AllFinite(command, &bad_field)) return Invalid("command field '" + bad_field + "' is not finite");
+  if (!sessions_->IsConnected(request->robot_id())) {
+    return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                        absl::StrCat("robot '", request->robot_id(), "' is not connected"));
+  }
+  auto deadline = context->deadline();
+  const auto now_system = std::chrono::system_clock::now();
+  auto wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.default_command_timeout_s));
+  if (deadline < now_system + wait) {
+    wait = std::chrono::duration_cast<std::chrono::steady_clock::duration>(deadline - now_system);
+  }
+  absl::StatusOr<avs::v1::CommandAck> ack =
+      sessions_->SendCommand(request->robot_id(), command, std::chrono::steady_clock::now() + wait);
+  if (!ack.ok()) return ToGrpc(ack.status());
+  *response->mutable_ack() = *ack;
+  return grpc::Status::OK;
+}
+
+}  // namespace avs::offboard::service

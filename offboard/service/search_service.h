@@ -1,0 +1,57 @@
+// avs.v1.SearchService: the user-facing API (protos/avs/v1/search.proto).
+//
+// Every call checks the bearer token first (UNAUTHENTICATED without it when one is
+// configured), validates its request (INVALID_ARGUMENT, NOT_FOUND, ...) and only
+// then touches state. WatchSearch streams a search's history and then its live
+// events until the search ends or the client goes away.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "avs/v1/search.grpc.pb.h"
+#include "offboard/service/search_registry.h"
+#include "offboard/service/session_registry.h"
+
+namespace avs::offboard::service {
+
+struct SearchServiceOptions {
+  std::string token;                    // empty: no authentication
+  double default_command_timeout_s = 2.0;  // SendCommand wait when the call has no deadline
+};
+
+// Returns the robot's place map (mapping lives elsewhere); NOT_FOUND if unknown.
+using PlaceMapProvider = std::function<absl::StatusOr<avs::v1::PlaceMap>(const std::string& robot_id)>;
+
+class SearchServiceImpl final : public avs::v1::SearchService::Service {
+ public:
+  SearchServiceImpl(SessionRegistry* sessions, SearchRegistry* searches, SearchServiceOptions options);
+
+  void SetPlaceMapProvider(PlaceMapProvider provider) { place_maps_ = std::move(provider); }
+
+  grpc::Status StartSearch(grpc::ServerContext* context, const avs::v1::StartSearchRequest* request,
+                           avs::v1::StartSearchResponse* response) override;
+  grpc::Status WatchSearch(grpc::ServerContext* context, const avs::v1::WatchSearchRequest* request,
+                           grpc::ServerWriter<avs::v1::WatchSearchResponse>* writer) override;
+  grpc::Status GetSearch(grpc::ServerContext* context, const avs::v1::GetSearchRequest* request,
+                         avs::v1::GetSearchResponse* response) override;
+  grpc::Status CancelSearch(grpc::ServerContext* context, const avs::v1::CancelSearchRequest* request,
+                            avs::v1::CancelSearchResponse* response) override;
+  grpc::Status GetPlaceMap(grpc::ServerContext* context, const avs::v1::GetPlaceMapRequest* request,
+                           avs::v1::GetPlaceMapResponse* response) override;
+  grpc::Status ListRobots(grpc::ServerContext* context, const avs::v1::ListRobotsRequest* request,
+                          avs::v1::ListRobotsResponse* response) override;
+  grpc::Status SendCommand(grpc::ServerContext* context, const avs::v1::SendCommandRequest* request,
+                           avs::v1::SendCommandResponse* response) override;
+
+ private:
+  SessionRegistry* const sessions_;
+  SearchRegistry* const searches_;
+  const SearchServiceOptions options_;
+  PlaceMapProvider place_maps_;
+};
+
+// absl::Status -> grpc::Status with the same code and message.
+grpc::Status ToGrpc(const absl::Status& status);
+
+}  // namespace avs::offboard::service

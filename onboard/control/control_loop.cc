@@ -1,0 +1,273 @@
+#include "onboard/control/control_loop.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace avs::onboard::control {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double WrapAngle(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+
+double Clamp(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+// Moves `current` towards `target` by at most `step`.
+double Ramp(double current, double target, double step) {
+  return current + Clamp(target - current, -step, step);
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const ControlConfig& config, BaseInterface* base, LaserInterface* laser, LinkHealth* link,
+                         common::SpscQueue<ControlCommand>* commands, common::SpscQueue<CommandDone>* done,
+                         common::SpscQueue<StatusSample>* status)
+    : config_(config), base_(base), laser_(laser), link_(link), commands_(commands), done_(done), status_(status) {}
+
+double ControlLoop::Now() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
+}
+
+void ControlLoop::Odometry(const WheelFeedback& feedback) {
+  if (!have_wheels_) {
+    last_left_rad_ = feedback.left_rad;
+    last_right_rad_ = feedback.right_rad;
+    have_wheels_ = true;
+    return;
+  }
+  const double dl = (feedback.left_rad - last_left_rad_) * config_.wheel_radius_m;
+  const double dr = (feedback.right_rad - last_right_rad_) * config_.wheel_radius_m;
+  last_left_rad_ = feedback.left_rad;
+  last_right_rad_ = feedback.right_rad;
+  const double ds = 0.5 * (dl + dr);
+  const double dyaw = (dr - dl) / config_.track_width_m;
+  // Midpoint integration of the unicycle model.
+  const double mid = pose_.yaw + 0.5 * dyaw;
+  pose_.x += ds * std::cos(mid);
+  pose_.y += ds * std::sin(mid);
+  pose_.yaw = WrapAngle(pose_.yaw + dyaw);
+  distance_m_ += std::abs(ds);
+  v_meas_ = 0.5 * (feedback.left_radps + feedback.right_radps) * config_.wheel_radius_m;
+  w_meas_ = (feedback.right_radps - feedback.left_radps) * config_.wheel_radius_m / config_.track_width_m;
+}
+
+double ControlLoop::ForwardClearance(double /*w*/) const noexcept {
+  // Distance the robot can still move forward before a laser return enters the
+  // safety margin around its footprint (a circle of robot_radius_m).
+  const double keep = config_.robot_radius_m + config_.safety_margin_m;
+  double clearance = std::numeric_limits<double>::infinity();
+  const double c = std::cos(scan_.mount_yaw_rad), s = std::sin(scan_.mount_yaw_rad);
+  for (int i = 0; i < scan_.count; ++i) {
+    const float r = scan_.ranges_m[i];
+    if (!std::isfinite(r) || r < scan_.range_min_m) continue;
+    const double a = scan_.angle_min_rad + i * scan_.angle_increment_rad;
+    const double lx = r * std::cos(a), ly = r * std::sin(a);
+    const double x = scan_.mount_x_m + c * lx - s * ly;
+    const double y = scan_.mount_y_m + s * lx + c * ly;
+    if (std::abs(y) >= keep) continue;
+    // Along-track distance at which this point touches the margin circle.
+    const double touch = x - std::sqrt(keep * keep - y * y);
+    if (x > 0) clearance = std::min(clearance, std::max(0.0, touch));
+  }
+  return clearance;
+}
+
+void ControlLoop::Finish(CommandOutcome outcome, double now_s) noexcept {
+  if (!have_active_) return;
+  CommandDone done;
+  done.id = active_.id;
+  done.outcome = outcome;
+  done.stamp_s = now_s;
+  done.pose_odom = pose_;
+  done_->TryPush(done);  // a full queue only loses the report, never safety
+  have_active_ = false;
+}
+
+void ControlLoop::Follow(double now_s, double* v, double* w) noexcept {
+  *v = 0;
+  *w = 0;
+  if (!have_active_) return;
+  if (active_.kind == CommandKind::kStop || active_.kind == CommandKind::kSetPanTilt) {
+    if (std::abs(v_meas_) < 0.02 && std::abs(w_meas_) < 0.05) Finish(CommandOutcome::kSucceeded, now_s);
+    return;
+  }
+  if (active_.kind != CommandKind::kFollowPath || active_.waypoint_count == 0) return;
+  const double tolerance = active_.goal_tolerance_m > 0 ? active_.goal_tolerance_m : config_.goal_tolerance_m;
+  const double max_v = active_.max_speed_mps > 0 ? std::min(active_.max_speed_mps, config_.max_linear_mps)
+                                                 : config_.max_linear_mps;
+  const Pose2& goal = active_.waypoints_odom[active_.waypoint_count - 1];
+  const double goal_dist = std::hypot(goal.x - pose_.x, goal.y - pose_.y);
+  if (goal_dist < tolerance) {
+    const double yaw_err = WrapAngle(goal.yaw - pose_.yaw);
+    if (!active_.align_yaw || std::abs(yaw_err) < config_.yaw_tolerance_rad) {
+      Finish(CommandOutcome::kSucceeded, now_s);
+      return;
+    }
+    *w = Clamp(config_.heading_gain * yaw_err, -config_.max_angular_radps, config_.max_angular_radps);
+    return;
+  }
+  // Pure pursuit: the carrot is the first waypoint at least a lookahead away.
+  while (next_waypoint_ < active_.waypoint_count - 1) {
+    const Pose2& p = active_.waypoints_odom[next_waypoint_];
+    if (std::hypot(p.x - pose_.x, p.y - pose_.y) >= config_.lookahead_m) break;
+    ++next_waypoint_;
+  }
+  const Pose2& carrot = active_.waypoints_odom[next_waypoint_];
+  const double dx = carrot.x - pose_.x, dy = carrot.y - pose_.y;
+  const double c = std::cos(pose_.yaw), s = std::sin(pose_.yaw);
+  const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
+  const double heading_err = std::atan2(ly, lx);
+  if (std::abs(heading_err) > kPi / 3) {
+    // Turn in place towards the path first.
+    *w = Clamp(config_.heading_gain * heading_err, -config_.max_angular_radps, config_.max_angular_radps);
+    return;
+  }
+  const double l2 = std::max(lx * lx + ly * ly, 1e-6);
+  const double curvature = 2 * ly / l2;
+  *v = max_v * std::min(1.0, goal_dist / 0.5 + 0.2);
+  *w = Clamp(*v * curvature, -config_.max_angular_radps, config_.max_angular_radps);
+  // Keep curvature when the turn rate saturates.
+  if (std::abs(curvature) > 1e-6) *v = std::min(*v, std::abs(*w / curvature));
+}
+
+void ControlLoop::Step(double now_s) noexcept {
+  const double period = 1.0 / config_.rate_hz;
+  ++cycles_;
+  // 1. Read.
+  const bool base_ok = base_->Read(now_s, period, &feedback_) == IoResult::kOk;
+  if (base_ok) Odometry(feedback_);
+  if (laser_ != nullptr && laser_->Read(now_s, &scan_) == IoResult::kOk) scan_received_s_ = now_s;
+
+  // 2. Newest command preempts the active one.
+  while (commands_->TryPop(&incoming_)) {
+    if (have_active_) Finish(CommandOutcome::kPreempted, now_s);
+    active_ = incoming_;
+    have_active_ = true;
+    next_waypoint_ = 0;
+    blocked_since_s_ = -1;
+  }
+
+  // 3. Path following.
+  double v = 0, w = 0;
+  Follow(now_s, &v, &w);
+
+  // 4. Obstacle avoidance: cap forward speed so the robot stops before the margin.
+  const double clearance = laser_ != nullptr ? ForwardClearance(w) : std::numeric_limits<double>::infinity();
+  const double v_safe = std::sqrt(2 * config_.max_linear_accel_mps2 * clearance);
+  bool obstacle_stop = false;
+  if (v > v_safe) {
+    v = v_safe;
+    obstacle_stop = v_safe < 0.02;
+  }
+  if (obstacle_stop && have_active_ && active_.kind == CommandKind::kFollowPath) {
+    if (blocked_since_s_ < 0) blocked_since_s_ = now_s;
+    if (now_s - blocked_since_s_ > config_.blocked_timeout_s) Finish(CommandOutcome::kBlocked, now_s);
+  } else {
+    blocked_since_s_ = -1;
+  }
+
+  // 5. Watchdogs.
+  const bool link_timeout = now_s - link_->last_server_message_s.load(std::memory_order_relaxed) > config_.link_timeout_s;
+  const bool laser_stale = laser_ != nullptr && now_s - scan_received_s_ > config_.laser_timeout_s;
+  const bool heartbeat_lost = feedback_.heartbeat_lost;
+  const bool fault = feedback_.fault || !base_ok;
+  const bool quick_stop = heartbeat_lost || fault;
+  if (link_timeout || laser_stale || quick_stop) {
+    v = 0;
+    w = 0;
+    if (have_active_ && active_.kind == CommandKind::kFollowPath) Finish(CommandOutcome::kAbortedSafety, now_s);
+  }
+
+  // 6. Acceleration limits (never delay a safety stop), then write.
+  if (link_timeout || laser_stale || quick_stop) {
+    v_cmd_ = 0;
+    w_cmd_ = 0;
+  } else {
+    v_cmd_ = std::min(Ramp(v_cmd_, v, config_.max_linear_accel_mps2 * period), v_safe);
+    w_cmd_ = Ramp(w_cmd_, w, config_.max_angular_accel_radps2 * period);
+  }
+  const double half_track = 0.5 * config_.track_width_m;
+  const double left = (v_cmd_ - w_cmd_ * half_track) / config_.wheel_radius_m;
+  const double right = (v_cmd_ + w_cmd_ * half_track) / config_.wheel_radius_m;
+  base_->Write(now_s, period, left, right, quick_stop);
+
+  // 7. Status at the telemetry rate.
+  if (now_s - last_status_s_ >= 1.0 / config_.telemetry_rate_hz) {
+    last_status_s_ = now_s;
+    sample_.stamp_s = now_s;
+    sample_.pose_odom = pose_;
+    sample_.linear_mps = v_meas_;
+    sample_.angular_radps = w_meas_;
+    sample_.distance_m = distance_m_;
+    sample_.left_radps = feedback_.left_radps;
+    sample_.right_radps = feedback_.right_radps;
+    sample_.drives_enabled = feedback_.enabled;
+    sample_.drive_fault = fault;
+    sample_.emcy_code = feedback_.emcy_code;
+    sample_.link_timeout = link_timeout;
+    sample_.laser_stale = laser_stale;
+    sample_.drive_heartbeat_lost = heartbeat_lost;
+    sample_.obstacle_stop = obstacle_stop;
+    sample_.closest_obstacle_m = static_cast<float>(clearance);
+    sample_.loop_overruns = overruns_.load(std::memory_order_relaxed);
+    sample_.cycles = cycles_;
+    status_->TryPush(sample_);
+  }
+}
+
+void ControlLoop::Start() {
+  running_ = true;
+  thread_ = std::thread([this] { Run(); });
+}
+
+void ControlLoop::Stop() {
+  if (!running_.exchange(false)) return;
+  if (thread_.joinable()) thread_.join();
+}
+
+void ControlLoop::Run() {
+  if (config_.realtime_priority > 0) {
+    sched_param param{};
+    param.sched_priority = config_.realtime_priority;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) != 0) {
+      std::fprintf(stderr, "avs-onboard: warning: SCHED_FIFO not permitted; control loop runs at normal priority\n");
+    }
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      std::fprintf(stderr, "avs-onboard: warning: mlockall not permitted; memory may page\n");
+    }
+  }
+  const int64_t period_ns = static_cast<int64_t>(1e9 / config_.rate_hz);
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  while (running_.load(std::memory_order_relaxed)) {
+    Step(Now());
+    next.tv_nsec += period_ns;
+    while (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
+      overruns_.fetch_add(1, std::memory_order_relaxed);
+      next = now;  // skip missed cycles instead of bursting
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  // Leave the base stopped.
+  base_->Write(Now(), 1.0 / config_.rate_hz, 0, 0, false);
+}
+
+}  // namespace avs::onboard::control

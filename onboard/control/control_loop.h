@@ -1,0 +1,113 @@
+// The robot's 100 Hz control loop (DESIGN.md §5): read → odometry → path following
+// → obstacle avoidance → watchdogs → write.
+//
+// `Step()` is one cycle: noexcept, no allocation, no locks, no logging — it talks to
+// other threads only through SPSC queues and atomics. `Run()` drives Step from a
+// dedicated thread at the configured rate (SCHED_FIFO and mlockall where permitted).
+//
+// Safety invariants, whatever the server commands:
+//  - the robot never drives towards a laser return closer than the safety margin
+//    (the forward speed is capped so it can stop before the margin);
+//  - server link silent beyond `link_timeout_s` → zero velocity in the same cycle;
+//  - laser older than `laser_timeout_s` → stop;
+//  - drive heartbeat lost or drive fault → quick stop of every axis.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <thread>
+
+#include "onboard/common/spsc_queue.h"
+#include "onboard/control/control_types.h"
+#include "onboard/control/hardware_interface.h"
+
+namespace avs::onboard::control {
+
+struct ControlConfig {
+  double rate_hz = 100;
+  double telemetry_rate_hz = 20;
+  int realtime_priority = 50;  // SCHED_FIFO priority; 0 = do not ask
+  // Geometry.
+  double wheel_radius_m = 0.1;
+  double track_width_m = 0.45;
+  double robot_radius_m = 0.3;
+  // Limits.
+  double max_linear_mps = 0.5;
+  double max_angular_radps = 1.0;
+  double max_linear_accel_mps2 = 0.8;
+  double max_angular_accel_radps2 = 3.0;
+  // Safety.
+  double safety_margin_m = 0.15;
+  double link_timeout_s = 0.25;
+  double laser_timeout_s = 0.5;
+  // Path following (pure pursuit).
+  double lookahead_m = 0.5;
+  double goal_tolerance_m = 0.15;
+  double yaw_tolerance_rad = 0.1;
+  double heading_gain = 2.0;
+  double blocked_timeout_s = 15.0;  // obstacle-stopped this long → command BLOCKED
+};
+
+// Shared with the link thread: when the server was last heard from (loop clock).
+struct LinkHealth {
+  std::atomic<double> last_server_message_s{-1e9};
+};
+
+class ControlLoop {
+ public:
+  ControlLoop(const ControlConfig& config, BaseInterface* base, LaserInterface* laser, LinkHealth* link,
+              common::SpscQueue<ControlCommand>* commands, common::SpscQueue<CommandDone>* done,
+              common::SpscQueue<StatusSample>* status);
+
+  // One control cycle at loop time `now_s`. RT-safe.
+  void Step(double now_s) noexcept;
+
+  // Starts the loop thread (monotonic clock, absolute-time sleeps). Logs once if
+  // real-time scheduling or memory locking is not permitted.
+  void Start();
+  void Stop();
+
+  // The loop's clock: CLOCK_MONOTONIC seconds.
+  static double Now();
+
+  const Pose2& pose_odom() const { return pose_; }
+  uint64_t overruns() const { return overruns_.load(); }
+
+ private:
+  void Odometry(const WheelFeedback& feedback);
+  void Follow(double now_s, double* v, double* w) noexcept;
+  double ForwardClearance(double w) const noexcept;
+  void Finish(CommandOutcome outcome, double now_s) noexcept;
+  void Run();
+
+  const ControlConfig config_;
+  BaseInterface* const base_;
+  LaserInterface* const laser_;
+  LinkHealth* const link_;
+  common::SpscQueue<ControlCommand>* const commands_;
+  common::SpscQueue<CommandDone>* const done_;
+  common::SpscQueue<StatusSample>* const status_;
+
+  ControlCommand active_{};
+  ControlCommand incoming_{};
+  bool have_active_ = false;
+  int next_waypoint_ = 0;
+  double blocked_since_s_ = -1;
+  LaserFrame scan_{};
+  double scan_received_s_ = -1e9;
+  bool have_wheels_ = false;
+  double last_left_rad_ = 0, last_right_rad_ = 0;
+  Pose2 pose_{};
+  double distance_m_ = 0;
+  double v_cmd_ = 0, w_cmd_ = 0;
+  double v_meas_ = 0, w_meas_ = 0;
+  double last_status_s_ = -1e9;
+  StatusSample sample_{};
+  WheelFeedback feedback_{};
+  uint64_t cycles_ = 0;
+  std::atomic<uint64_t> overruns_{0};
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+};
+
+}  // namespace avs::onboard::control

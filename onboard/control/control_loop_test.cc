@@ -1,0 +1,145 @@
+#include "onboard/control/control_loop.h"
+
+#include <gtest/gtest.h>
+
+#include "onboard/control/fake_hardware.h"
+
+namespace avs::onboard::control {
+namespace {
+
+struct Rig {
+  ControlConfig config;
+  FakeBase base;
+  FakeLaser laser;
+  LinkHealth link;
+  common::SpscQueue<ControlCommand> commands{8};
+  common::SpscQueue<CommandDone> done{8};
+  common::SpscQueue<StatusSample> status{4096};
+  std::unique_ptr<ControlLoop> loop;
+  double t = 0;
+
+  Rig() {
+    config.realtime_priority = 0;
+    loop = std::make_unique<ControlLoop>(config, &base, &laser, &link, &commands, &done, &status);
+  }
+  void Run(double seconds, bool link_alive = true) {
+    const double period = 1.0 / config.rate_hz;
+    for (int i = 0; i < static_cast<int>(seconds * config.rate_hz); ++i) {
+      t += period;
+      if (link_alive) link.last_server_message_s = t;
+      loop->Step(t);
+    }
+  }
+  void FollowTo(double x, double y, uint64_t id = 1) {
+    ControlCommand c;
+    c.id = id;
+    c.kind = CommandKind::kFollowPath;
+    c.waypoint_count = 1;
+    c.waypoints_odom[0] = {x, y, 0};
+    ASSERT_TRUE(commands.TryPush(c));
+  }
+  double ForwardSpeed() const {
+    return 0.5 * (base.commanded_left + base.commanded_right) * config.wheel_radius_m;
+  }
+};
+
+TEST(ControlLoopTest, FollowsAPathToItsGoal) {
+  Rig rig;
+  rig.FollowTo(2.0, 1.0);
+  rig.Run(15);
+  EXPECT_NEAR(rig.loop->pose_odom().x, 2.0, 0.2);
+  EXPECT_NEAR(rig.loop->pose_odom().y, 1.0, 0.2);
+  CommandDone done;
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.id, 1u);
+  EXPECT_EQ(done.outcome, CommandOutcome::kSucceeded);
+}
+
+TEST(ControlLoopTest, NeverEntersTheSafetyMarginWhateverTheCommand) {
+  Rig rig;
+  rig.laser.SetWallAhead(1.5);
+  rig.FollowTo(5.0, 0.0);  // through the wall
+  double closest = 1e9;
+  for (int i = 0; i < 1000; ++i) {
+    rig.Run(0.01);
+    // The wall is fixed in the world: shift it by the distance driven.
+    const double wall = 1.5 - rig.loop->pose_odom().x;
+    rig.laser.SetWallAhead(wall);
+    closest = std::min(closest, wall);
+  }
+  EXPECT_GE(closest, rig.config.robot_radius_m + rig.config.safety_margin_m - 0.01);
+  EXPECT_LT(closest, rig.config.robot_radius_m + rig.config.safety_margin_m + 0.1);  // it did approach
+  EXPECT_NEAR(rig.ForwardSpeed(), 0.0, 1e-9);
+}
+
+TEST(ControlLoopTest, LinkSilenceZeroesVelocityInTheSameCycle) {
+  Rig rig;
+  rig.FollowTo(10.0, 0.0);
+  rig.Run(2);
+  ASSERT_GT(rig.ForwardSpeed(), 0.1);
+  // Silence: the first cycle past the timeout must write zero.
+  const double silent_from = rig.t;
+  const double period = 1.0 / rig.config.rate_hz;
+  bool stopped = false;
+  while (!stopped && rig.t < silent_from + 1.0) {
+    rig.t += period;
+    rig.loop->Step(rig.t);
+    stopped = rig.base.commanded_left == 0 && rig.base.commanded_right == 0;
+  }
+  ASSERT_TRUE(stopped);
+  EXPECT_LE(rig.t - silent_from, rig.config.link_timeout_s + period + 1e-9);
+  CommandDone done;
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+}
+
+TEST(ControlLoopTest, StaleLaserStops) {
+  Rig rig;
+  rig.FollowTo(10.0, 0.0);
+  rig.Run(2);
+  ASSERT_GT(rig.ForwardSpeed(), 0.1);
+  rig.laser.publishing = false;
+  rig.Run(rig.config.laser_timeout_s + 0.05);
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+}
+
+TEST(ControlLoopTest, DriveFaultQuickStops) {
+  Rig rig;
+  rig.FollowTo(10.0, 0.0);
+  rig.Run(2);
+  rig.base.feedback.heartbeat_lost = true;
+  rig.Run(0.01);
+  EXPECT_TRUE(rig.base.quick_stop);
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+}
+
+TEST(ControlLoopTest, NewCommandPreemptsTheOld) {
+  Rig rig;
+  rig.FollowTo(10.0, 0.0, 1);
+  rig.Run(1);
+  ControlCommand stop;
+  stop.id = 2;
+  stop.kind = CommandKind::kStop;
+  ASSERT_TRUE(rig.commands.TryPush(stop));
+  rig.Run(3);
+  CommandDone first, second;
+  ASSERT_TRUE(rig.done.TryPop(&first));
+  EXPECT_EQ(first.id, 1u);
+  EXPECT_EQ(first.outcome, CommandOutcome::kPreempted);
+  ASSERT_TRUE(rig.done.TryPop(&second));
+  EXPECT_EQ(second.id, 2u);
+  EXPECT_EQ(second.outcome, CommandOutcome::kSucceeded);
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+}
+
+TEST(ControlLoopTest, PublishesStatusAtTheTelemetryRate) {
+  Rig rig;
+  rig.Run(1.0);
+  int samples = 0;
+  StatusSample s;
+  while (rig.status.TryPop(&s)) ++samples;
+  EXPECT_NEAR(samples, rig.config.telemetry_rate_hz, 2);
+}
+
+}  // namespace
+}  // namespace avs::onboard::control

@@ -1,0 +1,73 @@
+// Fakes of the control loop's hardware for tests: an ideal wheel base that
+// integrates commanded velocities, and a laser that returns a programmable scan.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include "onboard/control/hardware_interface.h"
+
+namespace avs::onboard::control {
+
+class FakeBase : public BaseInterface {
+ public:
+  absl::Status Configure() override { return absl::OkStatus(); }
+  absl::Status Activate() override { return absl::OkStatus(); }
+  IoResult Read(double, double period_s, WheelFeedback* out) noexcept override {
+    feedback.left_rad += commanded_left * period_s;
+    feedback.right_rad += commanded_right * period_s;
+    feedback.left_radps = commanded_left;
+    feedback.right_radps = commanded_right;
+    feedback.enabled = !feedback.fault;
+    *out = feedback;
+    return IoResult::kOk;
+  }
+  IoResult Write(double, double, double left, double right, bool stop) noexcept override {
+    commanded_left = stop ? 0 : left;
+    commanded_right = stop ? 0 : right;
+    quick_stop = stop;
+    ++writes;
+    return IoResult::kOk;
+  }
+  void Deactivate() override {}
+
+  WheelFeedback feedback;
+  double commanded_left = 0, commanded_right = 0;
+  bool quick_stop = false;
+  int writes = 0;
+};
+
+class FakeLaser : public LaserInterface {
+ public:
+  FakeLaser() {
+    frame.count = 241;
+    frame.angle_min_rad = static_cast<float>(-2 * M_PI / 3);
+    frame.angle_increment_rad = static_cast<float>((4 * M_PI / 3) / 240);
+    frame.range_min_m = 0.02f;
+    frame.range_max_m = 5.6f;
+    for (int i = 0; i < frame.count; ++i) frame.ranges_m[i] = std::numeric_limits<float>::infinity();
+  }
+  absl::Status Configure() override { return absl::OkStatus(); }
+  absl::Status Activate() override { return absl::OkStatus(); }
+  IoResult Read(double now_s, LaserFrame* out) noexcept override {
+    if (!publishing) return IoResult::kNoData;
+    frame.stamp_s = now_s;
+    *out = frame;
+    return IoResult::kOk;
+  }
+  void Deactivate() override {}
+  // A wall perpendicular to +x at `x_m` in the laser frame.
+  void SetWallAhead(double x_m) {
+    for (int i = 0; i < frame.count; ++i) {
+      const double a = frame.angle_min_rad + i * frame.angle_increment_rad;
+      frame.ranges_m[i] = std::cos(a) > 1e-3 ? static_cast<float>(x_m / std::cos(a))
+                                             : std::numeric_limits<float>::infinity();
+      if (frame.ranges_m[i] > frame.range_max_m) frame.ranges_m[i] = std::numeric_limits<float>::infinity();
+    }
+  }
+
+  LaserFrame frame;
+  bool publishing = true;
+};
+
+}  // namespace avs::onboard::control

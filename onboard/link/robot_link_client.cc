@@ -1,0 +1,375 @@
+#include "onboard/link/robot_link_client.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <functional>
+#include <random>
+
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "onboard/common/proto_checks.h"
+
+namespace avs::onboard::link {
+namespace {
+
+using control::CommandKind;
+using control::ControlLoop;
+
+double RealtimeNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
+}
+
+double ToSeconds(const google::protobuf::Timestamp& t) { return t.seconds() + t.nanos() * 1e-9; }
+
+// Pose of a map-frame point in odom, given the pose of odom in map.
+control::Pose2 MapToOdom(const control::Pose2& odom_in_map, double x, double y, double yaw) {
+  const double dx = x - odom_in_map.x, dy = y - odom_in_map.y;
+  const double c = std::cos(odom_in_map.yaw), s = std::sin(odom_in_map.yaw);
+  return {c * dx + s * dy, -s * dx + c * dy, std::remainder(yaw - odom_in_map.yaw, 2 * M_PI)};
+}
+
+avs::v1::CommandOutcome ToProto(control::CommandOutcome o) {
+  switch (o) {
+    case control::CommandOutcome::kSucceeded: return avs::v1::COMMAND_OUTCOME_SUCCEEDED;
+    case control::CommandOutcome::kPreempted: return avs::v1::COMMAND_OUTCOME_PREEMPTED;
+    case control::CommandOutcome::kBlocked: return avs::v1::COMMAND_OUTCOME_BLOCKED;
+    case control::CommandOutcome::kAbortedSafety: return avs::v1::COMMAND_OUTCOME_ABORTED_SAFETY;
+    case control::CommandOutcome::kTimedOut: return avs::v1::COMMAND_OUTCOME_TIMED_OUT;
+  }
+  return avs::v1::COMMAND_OUTCOME_UNSPECIFIED;
+}
+
+}  // namespace
+
+RobotLinkClient::RobotLinkClient(LinkConfig config, avs::v1::Hello hello, LinkCapabilities capabilities,
+                                 control::LinkHealth* health, common::SpscQueue<control::ControlCommand>* to_loop,
+                                 common::SpscQueue<control::CommandDone>* from_loop,
+                                 common::SpscQueue<control::StatusSample>* status)
+    : config_(std::move(config)),
+      hello_(std::move(hello)),
+      capabilities_(capabilities),
+      health_(health),
+      to_loop_(to_loop),
+      from_loop_(from_loop),
+      status_(status),
+      realtime_offset_s_(RealtimeNow() - ControlLoop::Now()) {}
+
+RobotLinkClient::~RobotLinkClient() { Stop(); }
+
+void RobotLinkClient::Start() {
+  running_ = true;
+  thread_ = std::thread([this] { Run(); });
+}
+
+void RobotLinkClient::Stop() {
+  if (!running_.exchange(false)) return;
+  if (thread_.joinable()) thread_.join();
+}
+
+std::string RobotLinkClient::session_id() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return session_id_;
+}
+
+google::protobuf::Timestamp RobotLinkClient::RobotStamp(double loop_s) const {
+  const double t = loop_s + realtime_offset_s_;
+  google::protobuf::Timestamp stamp;
+  stamp.set_seconds(static_cast<int64_t>(std::floor(t)));
+  stamp.set_nanos(static_cast<int32_t>((t - std::floor(t)) * 1e9));
+  return stamp;
+}
+
+void RobotLinkClient::Publish(avs::v1::Telemetry telemetry) {
+  std::lock_guard<std::mutex> lock(mu_);
+  telemetry.set_sequence(next_sequence_++);
+  telemetry_.push_back(std::move(telemetry));
+  while (telemetry_.size() > config_.telemetry_buffer) {
+    telemetry_.pop_front();
+    stats_.telemetry_dropped++;
+  }
+}
+
+void RobotLinkClient::DrainLoop(std::deque<avs::v1::ConnectRequest>* out) {
+  control::StatusSample sample;
+  while (status_->TryPop(&sample)) {
+    if (sample.stamp_s - last_telemetry_s_ >= 1.0 / config_.telemetry_rate_hz - 1e-3) {
+      last_telemetry_s_ = sample.stamp_s;
+      avs::v1::Telemetry t;
+      auto* odom = t.mutable_odometry();
+      *odom->mutable_header()->mutable_stamp() = RobotStamp(sample.stamp_s);
+      odom->mutable_header()->set_frame_id("odom");
+      odom->mutable_pose()->set_x(sample.pose_odom.x);
+      odom->mutable_pose()->set_y(sample.pose_odom.y);
+      odom->mutable_pose()->set_yaw(sample.pose_odom.yaw);
+      odom->set_linear_velocity_mps(sample.linear_mps);
+      odom->set_angular_velocity_radps(sample.angular_radps);
+      odom->set_distance_m(sample.distance_m);
+      Publish(std::move(t));
+    }
+    if (sample.stamp_s - last_safety_s_ >= 0.5) {
+      last_safety_s_ = sample.stamp_s;
+      avs::v1::Telemetry t;
+      auto* safety = t.mutable_safety_state();
+      *safety->mutable_header()->mutable_stamp() = RobotStamp(sample.stamp_s);
+      safety->set_link_timeout(sample.link_timeout);
+      safety->set_laser_stale(sample.laser_stale);
+      safety->set_drive_heartbeat_lost(sample.drive_heartbeat_lost);
+      safety->set_obstacle_stop(sample.obstacle_stop);
+      safety->set_stale_commands(stats_.commands_stale.load());
+      safety->set_rejected_commands(stats_.commands_rejected.load());
+      safety->set_closest_obstacle_m(std::isfinite(sample.closest_obstacle_m) ? sample.closest_obstacle_m : 1e9f);
+      Publish(std::move(t));
+    }
+  }
+  if (out == nullptr) return;
+  control::CommandDone done;
+  while (from_loop_->TryPop(&done)) {
+    avs::v1::ConnectRequest m;
+    auto* result = m.mutable_command_result();
+    *result->mutable_header()->mutable_stamp() = RobotStamp(done.stamp_s);
+    result->set_command_id(done.id);
+    result->set_outcome(ToProto(done.outcome));
+    result->mutable_final_pose_odom()->set_x(done.pose_odom.x);
+    result->mutable_final_pose_odom()->set_y(done.pose_odom.y);
+    result->mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
+    out->push_back(std::move(m));
+  }
+}
+
+avs::v1::AckStatus RobotLinkClient::Validate(const avs::v1::Command& command, control::ControlCommand* c) {
+  if (command.id() == 0 || command.action_case() == avs::v1::Command::ACTION_NOT_SET ||
+      !common::AllFinite(command)) {
+    return avs::v1::ACK_STATUS_REJECTED_INVALID;
+  }
+  if (seen_command_ids_.count(command.id()) > 0) return avs::v1::ACK_STATUS_REJECTED_DUPLICATE;
+  const double age = RealtimeNow() - ToSeconds(command.header().stamp());
+  if (age > config_.command_max_age_s || age < -config_.command_max_age_s) {
+    return avs::v1::ACK_STATUS_REJECTED_STALE;
+  }
+  *c = control::ControlCommand{};
+  c->id = command.id();
+  switch (command.action_case()) {
+    case avs::v1::Command::kStop:
+      c->kind = CommandKind::kStop;
+      break;
+    case avs::v1::Command::kFollowPath: {
+      const avs::v1::FollowPath& path = command.follow_path();
+      if (path.waypoints_size() == 0 || path.waypoints_size() > control::ControlCommand::kMaxWaypoints ||
+          path.max_speed_mps() < 0 || path.goal_tolerance_m() < 0) {
+        return avs::v1::ACK_STATUS_REJECTED_INVALID;
+      }
+      control::Pose2 odom_in_map = map_to_odom_;
+      if (path.has_map_to_odom()) {
+        odom_in_map = {path.map_to_odom().pose().x(), path.map_to_odom().pose().y(), path.map_to_odom().pose().yaw()};
+      }
+      c->kind = CommandKind::kFollowPath;
+      c->waypoint_count = path.waypoints_size();
+      for (int i = 0; i < path.waypoints_size(); ++i) {
+        const auto& w = path.waypoints(i);
+        c->waypoints_odom[i] = MapToOdom(odom_in_map, w.x(), w.y(), w.yaw());
+      }
+      c->max_speed_mps = path.max_speed_mps();
+      c->goal_tolerance_m = path.goal_tolerance_m();
+      c->align_yaw = path.align_yaw();
+      break;
+    }
+    case avs::v1::Command::kSetPanTilt:
+      if (!capabilities_.pan_tilt) return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
+      c->kind = CommandKind::kSetPanTilt;
+      c->pan_rad = command.set_pan_tilt().pan_rad();
+      c->tilt_rad = command.set_pan_tilt().tilt_rad();
+      break;
+    case avs::v1::Command::kProcessView:
+      if (!capabilities_.detector) return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
+      c->kind = CommandKind::kProcessView;
+      break;
+    default:
+      return avs::v1::ACK_STATUS_REJECTED_INVALID;
+  }
+  return avs::v1::ACK_STATUS_ACCEPTED;
+}
+
+void RobotLinkClient::HandleServerMessage(const avs::v1::ConnectResponse& message,
+                                          std::deque<avs::v1::ConnectRequest>* out) {
+  if (!common::AllFinite(message)) {
+    stats_.server_messages_rejected++;
+    return;
+  }
+  switch (message.message_case()) {
+    case avs::v1::ConnectResponse::kCommand: {
+      const avs::v1::Command& command = message.command();
+      control::ControlCommand converted;
+      avs::v1::AckStatus status = Validate(command, &converted);
+      if (status == avs::v1::ACK_STATUS_ACCEPTED && !to_loop_->TryPush(converted)) {
+        status = avs::v1::ACK_STATUS_REJECTED_BUSY;
+      }
+      if (status == avs::v1::ACK_STATUS_ACCEPTED) {
+        stats_.commands_accepted++;
+        if (command.id() != 0) seen_command_ids_.insert(command.id());
+      } else if (status == avs::v1::ACK_STATUS_REJECTED_STALE) {
+        stats_.commands_stale++;
+      } else {
+        stats_.commands_rejected++;
+      }
+      avs::v1::ConnectRequest ack;
+      *ack.mutable_command_ack()->mutable_header()->mutable_stamp() = RobotStamp(ControlLoop::Now());
+      ack.mutable_command_ack()->set_command_id(command.id());
+      ack.mutable_command_ack()->set_status(status);
+      out->push_back(std::move(ack));
+      break;
+    }
+    case avs::v1::ConnectResponse::kMapToOdom:
+      map_to_odom_ = {message.map_to_odom().pose().x(), message.map_to_odom().pose().y(),
+                      message.map_to_odom().pose().yaw()};
+      break;
+    default:
+      break;
+  }
+}
+
+void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
+  grpc::ClientContext context;
+  std::unique_ptr<grpc::ClientReaderWriter<avs::v1::ConnectRequest, avs::v1::ConnectResponse>> stream =
+      stub->Connect(&context);
+  avs::v1::ConnectRequest hello;
+  *hello.mutable_hello() = hello_;
+  *hello.mutable_hello()->mutable_stamp() = RobotStamp(ControlLoop::Now());
+  hello.mutable_hello()->set_heartbeat_period_s(config_.heartbeat_period_s);
+  if (!stream->Write(hello)) {
+    stream->Finish();
+    return;
+  }
+
+  std::mutex inbox_mu;
+  std::condition_variable inbox_cv;
+  std::deque<avs::v1::ConnectResponse> inbox;
+  bool reader_done = false;
+  std::thread reader([&] {
+    avs::v1::ConnectResponse message;
+    while (stream->Read(&message)) {
+      health_->last_server_message_s.store(ControlLoop::Now());
+      std::lock_guard<std::mutex> lock(inbox_mu);
+      inbox.push_back(std::move(message));
+      inbox_cv.notify_one();
+    }
+    std::lock_guard<std::mutex> lock(inbox_mu);
+    reader_done = true;
+    inbox_cv.notify_one();
+  });
+  auto end_session = [&] {
+    connected_ = false;
+    context.TryCancel();
+    reader.join();
+    grpc::Status status = stream->Finish();
+    if (!status.ok() && status.error_code() != grpc::StatusCode::CANCELLED) {
+      std::fprintf(stderr, "avs-onboard: link closed: %s (%d)\n", status.error_message().c_str(),
+                   static_cast<int>(status.error_code()));
+    }
+  };
+
+  // Wait for the Welcome.
+  {
+    std::unique_lock<std::mutex> lock(inbox_mu);
+    inbox_cv.wait_for(lock, std::chrono::seconds(3), [&] { return reader_done || !inbox.empty(); });
+    if (inbox.empty() || !inbox.front().has_welcome()) {
+      lock.unlock();
+      end_session();
+      return;
+    }
+    const avs::v1::Welcome& welcome = inbox.front().welcome();
+    std::lock_guard<std::mutex> state_lock(mu_);
+    if (welcome.session_id() != session_id_) seen_command_ids_.clear();  // a new server session reuses ids
+    session_id_ = welcome.session_id();
+    // Resend nothing the server already holds.
+    while (!telemetry_.empty() && telemetry_.front().sequence() <= welcome.last_sequence()) telemetry_.pop_front();
+    inbox.pop_front();
+  }
+  connected_ = true;
+  stats_.connects++;
+  std::fprintf(stderr, "avs-onboard: connected to %s (%s)\n", config_.server_address.c_str(), session_id().c_str());
+
+  std::deque<avs::v1::ConnectRequest> out;
+  double next_heartbeat = 0;
+  uint64_t sent = 0;
+  while (running_) {
+    std::deque<avs::v1::ConnectResponse> received;
+    bool done = false;
+    {
+      std::unique_lock<std::mutex> lock(inbox_mu);
+      inbox_cv.wait_for(lock, std::chrono::milliseconds(5), [&] { return reader_done || !inbox.empty(); });
+      received.swap(inbox);
+      done = reader_done;
+    }
+    for (const auto& message : received) HandleServerMessage(message, &out);
+    DrainLoop(&out);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      while (!telemetry_.empty()) {
+        avs::v1::ConnectRequest m;
+        *m.mutable_telemetry() = std::move(telemetry_.front());
+        telemetry_.pop_front();
+        out.push_back(std::move(m));
+      }
+    }
+    const double now = ControlLoop::Now();
+    if (now >= next_heartbeat) {
+      next_heartbeat = now + config_.heartbeat_period_s;
+      avs::v1::ConnectRequest hb;
+      *hb.mutable_heartbeat()->mutable_stamp() = RobotStamp(now);
+      hb.mutable_heartbeat()->set_sent(sent);
+      out.push_back(std::move(hb));
+    }
+    bool write_failed = false;
+    while (!out.empty()) {
+      const bool is_telemetry = out.front().has_telemetry();
+      if (!stream->Write(out.front())) {
+        write_failed = true;
+        break;
+      }
+      if (is_telemetry) stats_.telemetry_sent++;
+      ++sent;
+      out.pop_front();
+    }
+    if (write_failed || done) break;
+    if (now - health_->last_server_message_s.load() > config_.server_timeout_s) {
+      std::fprintf(stderr, "avs-onboard: server silent for %.1f s, reconnecting\n", config_.server_timeout_s);
+      break;
+    }
+  }
+  end_session();
+}
+
+void RobotLinkClient::Run() {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(static_cast<int>(config_.max_message_bytes));
+  args.SetMaxSendMessageSize(static_cast<int>(config_.max_message_bytes));
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, static_cast<int>(config_.reconnect_initial_s * 1000));
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, static_cast<int>(config_.reconnect_initial_s * 1000));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, static_cast<int>(config_.reconnect_max_s * 1000));
+  auto channel = grpc::CreateCustomChannel(config_.server_address, grpc::InsecureChannelCredentials(), args);
+  auto stub = avs::v1::RobotLink::NewStub(channel);
+  std::minstd_rand jitter(static_cast<unsigned>(std::hash<std::string>{}(hello_.robot_id())));
+  double backoff = config_.reconnect_initial_s;
+  while (running_) {
+    const uint64_t connects_before = stats_.connects.load();
+    Session(stub.get());
+    if (!running_) break;
+    if (stats_.connects.load() != connects_before) backoff = config_.reconnect_initial_s;
+    // Sleep with jitter (±20 %), draining the loop's status so it never backs up.
+    const double delay = backoff * (0.8 + 0.4 * (jitter() % 1000) / 1000.0);
+    const double until = ControlLoop::Now() + delay;
+    while (running_ && ControlLoop::Now() < until) {
+      DrainLoop(nullptr);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    backoff = std::min(backoff * 2, config_.reconnect_max_s);
+  }
+}
+
+}  // namespace avs::onboard::link

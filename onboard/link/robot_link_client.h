@@ -1,0 +1,119 @@
+// The robot's end of avs.v1.RobotLink (protocol in protos/avs/v1/robot_link.proto).
+//
+// Runs on its own threads and never blocks the control loop: commands reach the
+// loop through an SPSC queue, results and status samples come back through two
+// more, and link liveness is one atomic the loop's watchdog reads. When the server
+// goes away the client reconnects with capped exponential backoff (with jitter),
+// says Hello again and carries on; the loop meanwhile holds the robot still.
+//
+// Commands are validated here, off the RT thread: non-finite values, id 0, a
+// reused id, a stale stamp or an unsupported action are acknowledged as rejected
+// and counted; valid ones are converted from the map to the odom frame with the
+// latest map->odom and handed to the loop.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "avs/v1/robot_link.grpc.pb.h"
+#include "onboard/common/spsc_queue.h"
+#include "onboard/control/control_loop.h"
+#include "onboard/control/control_types.h"
+
+namespace avs::onboard::link {
+
+struct LinkConfig {
+  std::string server_address = "127.0.0.1:50051";
+  double heartbeat_period_s = 0.1;
+  // Server silence after which the stream is dropped and re-established.
+  double server_timeout_s = 1.0;
+  double reconnect_initial_s = 0.1;
+  double reconnect_max_s = 2.0;
+  // Commands stamped further than this from the robot clock are stale.
+  double command_max_age_s = 1.0;
+  int64_t max_message_bytes = 16 * 1024 * 1024;
+  // Telemetry messages buffered while disconnected or slow (oldest dropped beyond).
+  size_t telemetry_buffer = 4096;
+  // Odometry and safety telemetry rate, Hz (≤ the loop's status rate).
+  double telemetry_rate_hz = 20;
+};
+
+struct LinkStats {
+  std::atomic<uint64_t> connects{0};
+  std::atomic<uint64_t> telemetry_sent{0};
+  std::atomic<uint64_t> telemetry_dropped{0};
+  std::atomic<uint64_t> commands_accepted{0};
+  std::atomic<uint64_t> commands_rejected{0};
+  std::atomic<uint64_t> commands_stale{0};
+  std::atomic<uint64_t> server_messages_rejected{0};
+};
+
+// Actions this robot can execute; others are acknowledged UNSUPPORTED.
+struct LinkCapabilities {
+  bool pan_tilt = false;
+  bool detector = false;
+};
+
+class RobotLinkClient {
+ public:
+  // `hello` is sent on every (re)connection, with a fresh stamp.
+  RobotLinkClient(LinkConfig config, avs::v1::Hello hello, LinkCapabilities capabilities,
+                  control::LinkHealth* health, common::SpscQueue<control::ControlCommand>* to_loop,
+                  common::SpscQueue<control::CommandDone>* from_loop,
+                  common::SpscQueue<control::StatusSample>* status);
+  ~RobotLinkClient();
+
+  void Start();
+  void Stop();
+
+  // Queues a telemetry message from any thread (not the RT loop). Its sequence
+  // number is assigned here.
+  void Publish(avs::v1::Telemetry telemetry);
+
+  bool connected() const { return connected_.load(); }
+  const LinkStats& stats() const { return stats_; }
+  std::string session_id() const;
+
+ private:
+  void Run();
+  // One connection; returns when it ends.
+  void Session(avs::v1::RobotLink::Stub* stub);
+  void HandleServerMessage(const avs::v1::ConnectResponse& message, std::deque<avs::v1::ConnectRequest>* out);
+  avs::v1::AckStatus Validate(const avs::v1::Command& command, control::ControlCommand* converted);
+  void DrainLoop(std::deque<avs::v1::ConnectRequest>* out);
+  google::protobuf::Timestamp RobotStamp(double loop_s) const;
+
+  const LinkConfig config_;
+  const avs::v1::Hello hello_;
+  const LinkCapabilities capabilities_;
+  control::LinkHealth* const health_;
+  common::SpscQueue<control::ControlCommand>* const to_loop_;
+  common::SpscQueue<control::CommandDone>* const from_loop_;
+  common::SpscQueue<control::StatusSample>* const status_;
+
+  // Robot clock (CLOCK_REALTIME) minus loop clock (CLOCK_MONOTONIC), seconds.
+  const double realtime_offset_s_;
+  LinkStats stats_;
+  std::atomic<bool> running_{false};
+  std::atomic<bool> connected_{false};
+  std::thread thread_;
+
+  mutable std::mutex mu_;  // guards the fields below
+  std::deque<avs::v1::Telemetry> telemetry_;
+  uint64_t next_sequence_ = 1;
+  std::string session_id_;
+
+  // Link thread only.
+  std::set<uint64_t> seen_command_ids_;
+  control::Pose2 map_to_odom_{};  // pose of odom in map
+  double last_telemetry_s_ = -1e9;
+  double last_safety_s_ = -1e9;
+};
+
+}  // namespace avs::onboard::link

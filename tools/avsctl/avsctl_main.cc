@@ -1,0 +1,289 @@
+// avsctl: the user's command line to an avs-server (DESIGN.md §1, §7).
+//
+//   avsctl [--server HOST:PORT] [--token T] health
+//   avsctl robots list
+//   avsctl robots stop ROBOT
+//   avsctl search start --robot ROBOT --target LABEL [--method M] [--map unknown|known] [--timeout S]
+//   avsctl search watch SEARCH_ID [--from N]
+//   avsctl search get SEARCH_ID
+//   avsctl search cancel SEARCH_ID
+//   avsctl map get --robot ROBOT
+//
+// Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "absl/strings/strip.h"
+#include "avs/v1/search.grpc.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "onboard/common/flags.h"
+
+namespace {
+
+constexpr int kOk = 0, kUsage = 2, kUnreachable = 3, kRejected = 4;
+
+struct Options {
+  std::string server = "127.0.0.1:50051";
+  std::string token, token_file, tls_ca;
+  double timeout_s = 5;
+  bool json = false;
+  std::string robot, target, method = "informed", map = "unknown";
+  double search_timeout_s = 0;
+  int64_t from = 1;
+};
+
+int StatusExit(const grpc::Status& status, const std::string& what) {
+  std::cerr << "avsctl: " << what << ": " << status.error_message() << " (" << static_cast<int>(status.error_code())
+            << ")\n";
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    return kUnreachable;
+  }
+  return kRejected;
+}
+
+std::string Json(const google::protobuf::Message& m) {
+  std::string out;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  (void)google::protobuf::util::MessageToJsonString(m, &out, options);
+  return out;
+}
+
+void PrepareContext(grpc::ClientContext* context, const Options& o, bool streaming) {
+  if (!o.token.empty()) context->AddMetadata("authorization", "Bearer " + o.token);
+  if (!streaming) {
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000)));
+  }
+}
+
+std::string StateName(avs::v1::SearchState s) {
+  const std::string name = avs::v1::SearchState_Name(s);
+  const std::string prefix = "SEARCH_STATE_";
+  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
+}
+
+void PrintSearch(const avs::v1::Search& s, bool json) {
+  if (json) {
+    std::cout << Json(s) << "\n";
+    return;
+  }
+  std::cout << s.search_id() << "  robot=" << s.robot_id() << "  target=" << s.target_label()
+            << "  state=" << StateName(s.state()) << "  decisions=" << s.decisions() << "  views=" << s.views()
+            << "  trajectory_m=" << s.trajectory_m() << "\n";
+}
+
+void PrintEvent(const avs::v1::SearchEvent& e, bool json) {
+  if (json) {
+    std::cout << Json(e) << std::endl;
+    return;
+  }
+  std::cout << "#" << e.sequence() << " ";
+  switch (e.event_case()) {
+    case avs::v1::SearchEvent::kState: std::cout << "state " << StateName(e.state()); break;
+    case avs::v1::SearchEvent::kDecision: {
+      std::cout << "decision (" << e.decision().trigger() << ")";
+      for (const auto& step : e.decision().plan().steps()) std::cout << "\n    " << step.text();
+      break;
+    }
+    case avs::v1::SearchEvent::kAction:
+      std::cout << "action " << avs::v1::ActionType_Name(e.action().action()) << " subject=" << e.action().subject_id();
+      break;
+    case avs::v1::SearchEvent::kDetection:
+      std::cout << "detection " << e.detection().label() << " confidence=" << e.detection().confidence();
+      break;
+    case avs::v1::SearchEvent::kBeliefs: std::cout << "beliefs (" << e.beliefs().rooms_size() << " rooms)"; break;
+    default: std::cout << "(unknown event)"; break;
+  }
+  std::cout << std::endl;
+}
+
+int Run(int argc, char** argv) {
+  Options o;
+  avs::common::FlagParser flags("avsctl", "avsctl [flags] COMMAND [ARGS]",
+                                "Commands:\n"
+                                "  health                      server health (grpc.health.v1)\n"
+                                "  robots list                 connected robots\n"
+                                "  robots stop ROBOT           send Stop to a robot\n"
+                                "  search start --robot R --target LABEL [--method M] [--map unknown|known] [--timeout S]\n"
+                                "  search watch SEARCH_ID [--from N]\n"
+                                "  search get SEARCH_ID\n"
+                                "  search cancel SEARCH_ID\n"
+                                "  map get --robot R           the robot's place map (JSON)\n"
+                                "Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.");
+  flags.AddString("server", &o.server, "server address host:port");
+  flags.AddString("token", &o.token, "bearer token for SearchService");
+  flags.AddString("token-file", &o.token_file, "file holding the bearer token");
+  flags.AddString("tls-ca", &o.tls_ca, "PEM CA certificate: connect with TLS and verify the server against it");
+  flags.AddDouble("call-timeout", &o.timeout_s, "deadline for unary calls, seconds");
+  flags.AddBool("json", &o.json, "print results as JSON");
+  flags.AddString("robot", &o.robot, "robot id (search start, map get)");
+  flags.AddString("target", &o.target, "object label to search for (search start)");
+  flags.AddString("method", &o.method, "informed | uninformed | frontier (search start)");
+  flags.AddString("map", &o.map, "unknown | known (search start)");
+  flags.AddDouble("timeout", &o.search_timeout_s, "search time limit, seconds, 0 = none (search start)");
+  flags.AddInt("from", &o.from, "first event sequence number (search watch)");
+  int exit_code = 0;
+  if (!flags.Parse(argc, argv, &exit_code)) return exit_code;
+  const std::vector<std::string>& args = flags.positional();
+  auto usage = [&](const std::string& message) {
+    std::cerr << "avsctl: " << message << "\n(run 'avsctl --help' for usage)\n";
+    return kUsage;
+  };
+  if (args.empty()) return usage("missing command");
+  if (o.timeout_s <= 0) return usage("--call-timeout must be > 0");
+  if (!o.token_file.empty()) {
+    std::ifstream in(o.token_file);
+    if (!in) return usage("cannot read --token-file '" + o.token_file + "'");
+    std::stringstream text;
+    text << in.rdbuf();
+    o.token = std::string(absl::StripAsciiWhitespace(text.str()));
+  }
+
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!o.tls_ca.empty()) {
+    std::ifstream in(o.tls_ca);
+    if (!in) return usage("cannot read --tls-ca '" + o.tls_ca + "'");
+    std::stringstream pem;
+    pem << in.rdbuf();
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = pem.str();
+    credentials = grpc::SslCredentials(ssl);
+  }
+  auto channel = grpc::CreateChannel(o.server, credentials);
+  if (!channel->WaitForConnected(std::chrono::system_clock::now() +
+                                 std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000)))) {
+    std::cerr << "avsctl: cannot reach server at " << o.server << "\n";
+    return kUnreachable;
+  }
+  auto search = avs::v1::SearchService::NewStub(channel);
+  const std::string& command = args[0];
+  const std::string sub = args.size() > 1 ? args[1] : "";
+
+  if (command == "health") {
+    if (args.size() > 1) return usage("health takes no arguments");
+    auto health = grpc::health::v1::Health::NewStub(channel);
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    grpc::health::v1::HealthCheckRequest request;
+    grpc::health::v1::HealthCheckResponse response;
+    grpc::Status status = health->Check(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "health");
+    std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status()) << "\n";
+    return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? kOk : 1;
+  }
+  if (command == "robots" && sub == "list" && args.size() == 2) {
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::ListRobotsResponse response;
+    grpc::Status status = search->ListRobots(&context, avs::v1::ListRobotsRequest(), &response);
+    if (!status.ok()) return StatusExit(status, "robots list");
+    if (o.json) {
+      std::cout << Json(response) << "\n";
+      return kOk;
+    }
+    if (response.robots().empty()) std::cout << "(no robots)\n";
+    for (const auto& r : response.robots()) {
+      std::cout << r.robot_id() << "  " << (r.connected() ? "connected" : "disconnected")
+                << "  hardware=" << r.hello().hardware() << "  telemetry=" << r.telemetry_received()
+                << "  pose_odom=(" << r.pose_odom().x() << ", " << r.pose_odom().y() << ", " << r.pose_odom().yaw()
+                << ")  connections=" << r.connections() << "  rejected=" << r.rejected_messages()
+                << (r.active_search_id().empty() ? "" : "  search=" + r.active_search_id()) << "\n";
+    }
+    return kOk;
+  }
+  if (command == "robots" && sub == "stop" && args.size() == 3) {
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::SendCommandRequest request;
+    request.set_robot_id(args[2]);
+    request.mutable_command()->mutable_stop();
+    avs::v1::SendCommandResponse response;
+    grpc::Status status = search->SendCommand(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "robots stop");
+    std::cout << "command " << response.ack().command_id() << ": "
+              << avs::v1::AckStatus_Name(response.ack().status()) << "\n";
+    return response.ack().status() == avs::v1::ACK_STATUS_ACCEPTED ? kOk : kRejected;
+  }
+  if (command == "search" && sub == "start" && args.size() == 2) {
+    if (o.robot.empty() || o.target.empty()) return usage("search start needs --robot and --target");
+    avs::v1::StartSearchRequest request;
+    request.set_robot_id(o.robot);
+    request.set_target_label(o.target);
+    if (o.method == "informed") request.set_method(avs::v1::SEARCH_METHOD_INFORMED);
+    else if (o.method == "uninformed") request.set_method(avs::v1::SEARCH_METHOD_UNINFORMED);
+    else if (o.method == "frontier") request.set_method(avs::v1::SEARCH_METHOD_FRONTIER);
+    else return usage("--method must be informed, uninformed or frontier");
+    if (o.map == "unknown") request.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
+    else if (o.map == "known") request.set_map_mode(avs::v1::MAP_MODE_KNOWN);
+    else return usage("--map must be unknown or known");
+    if (o.search_timeout_s < 0) return usage("--timeout must be >= 0");
+    request.set_timeout_s(o.search_timeout_s);
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::StartSearchResponse response;
+    grpc::Status status = search->StartSearch(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "search start");
+    if (o.json) PrintSearch(response.search(), true);
+    else std::cout << response.search().search_id() << "\n";
+    return kOk;
+  }
+  if (command == "search" && (sub == "get" || sub == "cancel") && args.size() == 3) {
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    grpc::Status status;
+    avs::v1::Search result;
+    if (sub == "get") {
+      avs::v1::GetSearchRequest request;
+      request.set_search_id(args[2]);
+      avs::v1::GetSearchResponse response;
+      status = search->GetSearch(&context, request, &response);
+      result = response.search();
+    } else {
+      avs::v1::CancelSearchRequest request;
+      request.set_search_id(args[2]);
+      avs::v1::CancelSearchResponse response;
+      status = search->CancelSearch(&context, request, &response);
+      result = response.search();
+    }
+    if (!status.ok()) return StatusExit(status, "search " + sub);
+    PrintSearch(result, o.json);
+    return kOk;
+  }
+  if (command == "search" && sub == "watch" && args.size() == 3) {
+    if (o.from < 1) return usage("--from must be >= 1");
+    grpc::ClientContext context;
+    PrepareContext(&context, o, true);
+    avs::v1::WatchSearchRequest request;
+    request.set_search_id(args[2]);
+    request.set_from_sequence(static_cast<uint64_t>(o.from));
+    auto reader = search->WatchSearch(&context, request);
+    avs::v1::WatchSearchResponse response;
+    while (reader->Read(&response)) PrintEvent(response.event(), o.json);
+    grpc::Status status = reader->Finish();
+    if (!status.ok()) return StatusExit(status, "search watch");
+    return kOk;
+  }
+  if (command == "map" && sub == "get" && args.size() == 2) {
+    if (o.robot.empty()) return usage("map get needs --robot");
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::GetPlaceMapRequest request;
+    request.set_robot_id(o.robot);
+    avs::v1::GetPlaceMapResponse response;
+    grpc::Status status = search->GetPlaceMap(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "map get");
+    std::cout << Json(response.place_map()) << "\n";
+    return kOk;
+  }
+  return usage("unknown command '" + command + (sub.empty() ? "" : " " + sub) + "' or wrong arguments");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Run(argc, argv); }
