@@ -1,1 +1,25 @@
-# Cross-module tests.
+# Cross-module tests (DESIGN.md §2): real processes on loopback, the wire contract
+# lint, and the layering rule.
+avs_cc_library(NAME test_process SRCS support/process.cc HDRS support/process.h)
+
+avs_cc_test(NAME server_integration_test
+  SRCS server_integration_test.cc
+  DEPS avs::test_process avs::protos avs::grpc_client_protos gRPC::grpc++
+  LABELS integration TIMEOUT 300)
+add_dependencies(server_integration_test avs-server avsctl)
+
+# buf lint (DEFAULT/STANDARD rules) on protos/, with the buf that tools/avs setup installs.
+find_program(AVS_BUF buf HINTS ${PROJECT_SOURCE_DIR}/tools/node_modules/.bin NO_DEFAULT_PATH)
+if(AVS_BUF)
+  add_test(NAME buf_lint COMMAND ${AVS_BUF} lint WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/protos)
+else()
+  add_test(NAME buf_lint COMMAND ${CMAKE_COMMAND} -E echo "buf not installed: run tools/avs setup")
+  set_tests_properties(buf_lint PROPERTIES WILL_FAIL TRUE)
+endif()
+
+# Configuring a project where an onboard target links an offboard one must fail.
+add_test(NAME layering_check_rejects_onboard_linking_offboard
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/layering -B ${CMAKE_CURRENT_BINARY_DIR}/layering
+          -DAVS_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+set_tests_properties(layering_check_rejects_onboard_linking_offboard PROPERTIES
+  PASS_REGULAR_EXPRESSION "Layering violation")

@@ -65,6 +65,12 @@ std::string Convert(const YAML::Node& node, int* out, YAML::Mark* where);
 std::string Convert(const YAML::Node& node, uint32_t* out, YAML::Mark* where);
 std::string Convert(const YAML::Node& node, std::string* out, YAML::Mark* where);
 
+// Declared first so that lists of lists (e.g. polygons) resolve either way round.
+template <typename T, size_t N>
+std::string Convert(const YAML::Node& node, std::array<T, N>* out, YAML::Mark* where);
+template <typename T>
+std::string Convert(const YAML::Node& node, std::vector<T>* out, YAML::Mark* where);
+
 template <typename T>
 std::string Convert(const YAML::Node& node, std::vector<T>* out, YAML::Mark* where) {
   if (!node.IsSequence()) {

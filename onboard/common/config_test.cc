@@ -20,6 +20,7 @@ struct Robot {
   Backend backend = Backend::kSim;
   std::array<double, 3> start{};
   std::vector<double> gains;
+  std::vector<std::array<double, 2>> polygon;
   Link link;
   std::vector<std::string> names;
 };
@@ -34,6 +35,7 @@ absl::StatusOr<Robot> Parse(std::string_view text) {
       .Optional("enabled", &robot.enabled)
       .Optional("start", &robot.start)
       .Optional("gains", &robot.gains)
+      .Optional("polygon", &robot.polygon)
       .Enum("backend", &robot.backend, {{"real", Backend::kReal}, {"sim", Backend::kSim}}, false);
   r.Section("link", false, [&](ConfigReader& l) {
     l.Optional("server", &robot.link.server)
@@ -57,6 +59,7 @@ enabled: true
 backend: real
 start: [1.0, 2, -0.5]
 gains: [0.1, 0.2]
+polygon: [[0, 0], [4, 0], [4, 3]]
 link: {heartbeat_period_s: 0.2}
 items: [{name: a}, {name: b}]
 )");
@@ -67,6 +70,8 @@ items: [{name: a}, {name: b}]
   EXPECT_EQ(robot->backend, Backend::kReal);
   EXPECT_DOUBLE_EQ(robot->start[2], -0.5);
   EXPECT_EQ(robot->gains.size(), 2u);
+  ASSERT_EQ(robot->polygon.size(), 3u);
+  EXPECT_DOUBLE_EQ(robot->polygon[2][1], 3.0);
   EXPECT_DOUBLE_EQ(robot->link.heartbeat_period_s, 0.2);
   EXPECT_EQ(robot->link.server, "127.0.0.1:50051");
   EXPECT_THAT(robot->names, ::testing::ElementsAre("a", "b"));

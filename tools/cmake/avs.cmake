@@ -17,6 +17,8 @@ add_library(avs::flags ALIAS avs_flags)
 target_compile_features(avs_flags INTERFACE cxx_std_20)
 target_compile_options(avs_flags INTERFACE
   -Wall -Wextra -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough
+  # GCC 12 reports false -Wrestrict/-Wstringop-overflow in libstdc++ string code at -O3 (GCC PR 105329).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict -Wno-stringop-overflow>
   $<$<BOOL:${AVS_WERROR}>:-Werror>)
 target_include_directories(avs_flags INTERFACE ${PROJECT_SOURCE_DIR})
 

@@ -1,0 +1,45 @@
+# Firmware configuration of one AVS robot (a differential-drive base with a planar
+# laser, as in the paper's platform). The typed schema lives in
+# onboard/app/robot_config.h; unknown keys are errors. Paths are relative to this file.
+robot_id: avs-robot-1
+
+hardware:
+  backend: sim                  # real | sim | replay
+  sim:
+    world_file: ../tools/sim/worlds/three_rooms.yaml
+    odometry_noise_fraction: 0.02          # of distance travelled
+    odometry_heading_noise_deg_per_m: 1.0
+    laser_range_noise_m: 0.01
+    seed: 1
+
+link:
+  server_address: 127.0.0.1:50051
+  heartbeat_period_s: 0.1
+  server_timeout_s: 1.0         # server silence before the link is re-established
+  reconnect_initial_s: 0.1      # capped exponential backoff ...
+  reconnect_max_s: 2.0          # ... never more than 2 s between attempts
+  command_max_age_s: 1.0        # commands stamped older than this are rejected as stale
+  telemetry_rate_hz: 20
+
+control:
+  rate_hz: 100
+  telemetry_rate_hz: 20
+  realtime_priority: 50         # SCHED_FIFO where permitted (0: don't ask)
+  link_timeout_s: 0.25          # server silent this long -> zero velocity
+  laser_timeout_s: 0.5          # laser older than this -> stop
+  lookahead_m: 0.5
+  goal_tolerance_m: 0.15
+
+base:
+  wheel_radius_m: 0.1
+  track_width_m: 0.45
+  robot_radius_m: 0.3
+  max_linear_mps: 0.5
+  max_angular_radps: 1.0
+  max_linear_accel_mps2: 0.8
+  max_angular_accel_radps2: 3.0
+  safety_margin_m: 0.15
+
+laser:
+  mount: [0.15, 0.0, 0.0]       # x, y, yaw in base_link
+  height_m: 0.3

@@ -1,0 +1,1 @@
+avs_cc_library(NAME planner_core HDRS planner.h)
