@@ -29,11 +29,7 @@ int Run(int argc, char** argv) {
   flags.AddInt("max-message-bytes", &max_message_bytes, "largest message accepted, bytes");
   flags.AddString("port-file", &port_file, "write the bound port to this file once serving");
   int exit_code = 0;
-  if (!flags.Parse(argc, argv, &exit_code)) return exit_code;
-  if (!flags.positional().empty()) {
-    std::cerr << "avs-server: unexpected argument '" << flags.positional()[0] << "'\n";
-    return 2;
-  }
+  if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
 
   ServerConfig config;
   if (!config_path.empty()) {

@@ -73,6 +73,15 @@ bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
   return Parse(args, exit_code);
 }
 
+bool FlagParser::ParseFlagsOnly(int argc, char** argv, int* exit_code) {
+  if (!Parse(argc, argv, exit_code)) return false;
+  if (positional_.empty()) return true;
+  std::cerr << program_ << ": unexpected argument '" << positional_[0] << "'\n(run '" << program_
+            << " --help' for usage)\n";
+  *exit_code = 2;
+  return false;
+}
+
 bool FlagParser::Parse(const std::vector<std::string>& args, int* exit_code) {
   auto usage_error = [&](const std::string& message) {
     std::cerr << program_ << ": " << message << "\n(run '" << program_ << " --help' for usage)\n";

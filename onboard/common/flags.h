@@ -28,6 +28,8 @@ class FlagParser {
   // Parses argv[1..]. Returns false and sets `*exit_code` (0 after --help, 2 on bad
   // usage, having printed to stdout / stderr) when the program should exit.
   bool Parse(int argc, char** argv, int* exit_code);
+  // Parse for programs that take no positional arguments: one is bad usage (exit 2).
+  bool ParseFlagsOnly(int argc, char** argv, int* exit_code);
   // Parses a list of arguments (no program name); same contract.
   bool Parse(const std::vector<std::string>& args, int* exit_code);
 

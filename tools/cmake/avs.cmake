@@ -67,8 +67,9 @@ function(avs_cc_test)
   add_executable(${A_NAME} ${A_SRCS})
   target_link_libraries(${A_NAME} PRIVATE avs::flags ${A_DEPS} GTest::gmock GTest::gtest_main)
   _avs_register(${A_NAME})
-  set(props TIMEOUT ${A_TIMEOUT}
-            ENVIRONMENT "AVS_BIN_DIR=${PROJECT_BINARY_DIR}/bin;AVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # One ENVIRONMENT entry only: a ';' here would split the PROPERTIES list.
+  # Tests run from the repo root, so they find sources relative to it.
+  set(props TIMEOUT ${A_TIMEOUT} ENVIRONMENT "AVS_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
   if(A_LABELS)
     list(APPEND props LABELS "${A_LABELS}")
   endif()
