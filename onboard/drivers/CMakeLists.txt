@@ -1,1 +1,2 @@
-# onboard/drivers: see the module README or header comments.
+# onboard/drivers: device drivers above onboard/hal (DESIGN.md §5).
+add_subdirectory(canopen)

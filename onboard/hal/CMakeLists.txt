@@ -1,1 +1,2 @@
-# onboard/hal: see the module README or header comments.
+# onboard/hal: hardware abstraction, one folder per device class (DESIGN.md §5).
+add_subdirectory(can)

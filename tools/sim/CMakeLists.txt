@@ -1,1 +1,3 @@
 # tools/sim: see the module README or header comments.
+add_subdirectory(world)
+add_subdirectory(drives)
