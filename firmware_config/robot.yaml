@@ -17,7 +17,7 @@ link:
   heartbeat_period_s: 0.1
   server_timeout_s: 1.0         # server silence before the link is re-established
   reconnect_initial_s: 0.1      # capped exponential backoff ...
-  reconnect_max_s: 2.0          # ... never more than 2 s between attempts
+  reconnect_max_s: 1.0          # ... at most 1 s between attempts (schema cap: 2 s)
   command_max_age_s: 1.0        # commands stamped older than this are rejected as stale
   telemetry_rate_hz: 20
 

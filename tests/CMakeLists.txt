@@ -23,3 +23,9 @@ add_test(NAME layering_check_rejects_onboard_linking_offboard
           -DAVS_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 set_tests_properties(layering_check_rejects_onboard_linking_offboard PROPERTIES
   PASS_REGULAR_EXPRESSION "Layering violation")
+
+avs_cc_test(NAME robot_link_integration_test
+  SRCS robot_link_integration_test.cc
+  DEPS avs::test_process avs::protos gRPC::grpc++
+  LABELS integration TIMEOUT 300)
+add_dependencies(robot_link_integration_test avs-server avs-onboard)

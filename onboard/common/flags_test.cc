@@ -31,6 +31,18 @@ TEST(FlagsTest, ParsesBothFormsAndPositionals) {
   EXPECT_EQ(f.parser.positional(), (std::vector<std::string>{"list", "x"}));
 }
 
+TEST(FlagsTest, FlagsOnlyRejectsAPositionalAsBadUsage) {
+  Fixture f;
+  int code = -1;
+  std::string a0 = "prog", a1 = "--rate=3", a2 = "stray";
+  char* argv[] = {a0.data(), a1.data(), a2.data()};
+  EXPECT_FALSE(f.parser.ParseFlagsOnly(3, argv, &code));
+  EXPECT_EQ(code, 2);
+  Fixture g;
+  EXPECT_TRUE(g.parser.ParseFlagsOnly(2, argv, &code));
+  EXPECT_DOUBLE_EQ(g.rate, 3);
+}
+
 TEST(FlagsTest, NegatedBool) {
   Fixture f;
   f.verbose = true;

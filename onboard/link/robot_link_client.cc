@@ -352,13 +352,17 @@ void RobotLinkClient::Run() {
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, static_cast<int>(config_.reconnect_initial_s * 1000));
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, static_cast<int>(config_.reconnect_initial_s * 1000));
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, static_cast<int>(config_.reconnect_max_s * 1000));
-  auto channel = grpc::CreateCustomChannel(config_.server_address, grpc::InsecureChannelCredentials(), args);
-  auto stub = avs::v1::RobotLink::NewStub(channel);
   std::minstd_rand jitter(static_cast<unsigned>(std::hash<std::string>{}(hello_.robot_id())));
   double backoff = config_.reconnect_initial_s;
   while (running_) {
     const uint64_t connects_before = stats_.connects.load();
-    Session(stub.get());
+    {
+      // A fresh channel per attempt: our backoff alone paces reconnection, not
+      // the channel's own (which would stack on top of it).
+      auto channel = grpc::CreateCustomChannel(config_.server_address, grpc::InsecureChannelCredentials(), args);
+      auto stub = avs::v1::RobotLink::NewStub(channel);
+      Session(stub.get());
+    }
     if (!running_) break;
     if (stats_.connects.load() != connects_before) backoff = config_.reconnect_initial_s;
     // Sleep with jitter (±20 %), draining the loop's status so it never backs up.

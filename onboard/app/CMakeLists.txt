@@ -1,0 +1,15 @@
+avs_cc_library(NAME robot_config
+  SRCS robot_config.cc
+  HDRS robot_config.h
+  DEPS avs::config avs::status avs::control avs::link)
+
+avs_cc_library(NAME sim_hardware
+  SRCS sim_hardware.cc
+  HDRS sim_hardware.h
+  DEPS avs::robot_config avs::control avs::spsc_queue avs::sim_world absl::strings)
+
+avs_cc_binary(NAME avs-onboard
+  SRCS onboard_main.cc
+  DEPS avs::robot_config avs::sim_hardware avs::link avs::control avs::flags_parser avs::sha256 avs::sim_world)
+
+avs_cc_test(NAME robot_config_test SRCS robot_config_test.cc DEPS avs::robot_config)

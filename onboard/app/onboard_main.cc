@@ -1,0 +1,136 @@
+// avs-onboard: the robot process (DESIGN.md §1, §5). See --help.
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "onboard/app/robot_config.h"
+#include "onboard/app/sim_hardware.h"
+#include "onboard/common/flags.h"
+#include "onboard/common/sha256.h"
+#include "onboard/control/control_loop.h"
+#include "onboard/link/robot_link_client.h"
+#include "tools/sim/world/world_file.h"
+
+namespace {
+
+using namespace avs::onboard;
+
+avs::v1::Telemetry ScanToTelemetry(const control::LaserFrame& f, double realtime_offset_s) {
+  avs::v1::Telemetry t;
+  auto* scan = t.mutable_laser_scan();
+  const double stamp = f.stamp_s + realtime_offset_s;
+  scan->mutable_header()->mutable_stamp()->set_seconds(static_cast<int64_t>(stamp));
+  scan->mutable_header()->mutable_stamp()->set_nanos(static_cast<int32_t>((stamp - static_cast<int64_t>(stamp)) * 1e9));
+  scan->mutable_header()->set_frame_id("laser");
+  scan->mutable_sensor_pose()->set_x(f.mount_x_m);
+  scan->mutable_sensor_pose()->set_y(f.mount_y_m);
+  scan->mutable_sensor_pose()->set_yaw(f.mount_yaw_rad);
+  scan->set_angle_min(f.angle_min_rad);
+  scan->set_angle_increment(f.angle_increment_rad);
+  scan->set_angle_max(f.angle_min_rad + (f.count - 1) * f.angle_increment_rad);
+  scan->set_scan_time(f.scan_time_s);
+  scan->set_range_min(f.range_min_m);
+  scan->set_range_max(f.range_max_m);
+  scan->mutable_ranges()->Add(f.ranges_m.begin(), f.ranges_m.begin() + f.count);
+  return t;
+}
+
+int Run(int argc, char** argv) {
+  std::string config_path = "firmware_config/robot.yaml";
+  std::string server, robot_id, world;
+  avs::common::FlagParser flags(
+      "avs-onboard", "avs-onboard [--config FILE] [flags]",
+      "The robot process: 100 Hz control loop (odometry, path following, obstacle avoidance, watchdogs)\n"
+      "on the hardware backend named in the config (real | sim | replay), streaming to avs-server over\n"
+      "avs.v1.RobotLink and reconnecting with capped backoff. SIGINT/SIGTERM stop it (robot left stopped).");
+  flags.AddString("config", &config_path, "robot config YAML (firmware_config/robot.yaml documents every key)");
+  flags.AddString("server", &server, "server address host:port, overrides link.server_address");
+  flags.AddString("robot-id", &robot_id, "overrides robot_id");
+  flags.AddString("world", &world, "sim backend: world file, overrides hardware.sim.world_file");
+  int exit_code = 0;
+  if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
+  absl::StatusOr<app::RobotConfig> loaded = app::LoadRobotConfig(config_path);
+  if (!loaded.ok()) {
+    std::cerr << "avs-onboard: " << loaded.status().message() << "\n";
+    return 2;
+  }
+  app::RobotConfig config = *loaded;
+  if (!server.empty()) config.link.server_address = server;
+  if (!robot_id.empty()) config.robot_id = robot_id;
+  if (!world.empty()) config.sim.world_file = world;
+  if (config.backend != app::Backend::kSim) {
+    std::cerr << "avs-onboard: " << config_path << ": hardware.backend '" << app::BackendName(config.backend)
+              << "' is not available in this build yet; use 'sim'\n";
+    return 2;
+  }
+  absl::StatusOr<std::string> digest = avs::common::Sha256HexOfFile(config_path);
+  if (!digest.ok()) {
+    std::cerr << "avs-onboard: " << digest.status().message() << "\n";
+    return 2;
+  }
+  absl::StatusOr<avs::sim::World> sim_world = avs::sim::LoadWorld(config.sim.world_file);
+  if (!sim_world.ok()) {
+    std::cerr << "avs-onboard: " << sim_world.status().message() << "\n";
+    return 2;
+  }
+
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  control::LinkHealth health;
+  avs::common::SpscQueue<control::ControlCommand> commands(16);
+  avs::common::SpscQueue<control::CommandDone> done(64);
+  avs::common::SpscQueue<control::StatusSample> status(1024);
+
+  avs::v1::Hello hello;
+  hello.set_robot_id(config.robot_id);
+  hello.set_firmware_config_sha256(*digest);
+  hello.add_capabilities(avs::v1::CAPABILITY_BASE);
+  hello.add_capabilities(avs::v1::CAPABILITY_LASER);
+  hello.set_software_version("avs-onboard 0.1.0");
+  hello.set_hardware(app::BackendName(config.backend));
+  link::RobotLinkClient link(config.link, hello, {}, &health, &commands, &done, &status);
+
+  app::SimBase base(config, &*sim_world);
+  timespec rt{}, mono{};
+  clock_gettime(CLOCK_REALTIME, &rt);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  const double realtime_offset_s = (rt.tv_sec - mono.tv_sec) + (rt.tv_nsec - mono.tv_nsec) * 1e-9;
+  app::SimLaser laser(config, &*sim_world, &base, [&](const control::LaserFrame& frame) {
+    link.Publish(ScanToTelemetry(frame, realtime_offset_s));
+  });
+  for (absl::Status s : {base.Configure(), laser.Configure()}) {
+    if (!s.ok()) {
+      std::cerr << "avs-onboard: " << s.message() << "\n";
+      return 2;
+    }
+  }
+  for (absl::Status s : {base.Activate(), laser.Activate()}) {
+    if (!s.ok()) {
+      std::cerr << "avs-onboard: " << s.message() << "\n";
+      return 1;
+    }
+  }
+  control::ControlLoop loop(config.control, &base, &laser, &health, &commands, &done, &status);
+  loop.Start();
+  link.Start();
+  std::cout << "avs-onboard: robot '" << config.robot_id << "' (" << app::BackendName(config.backend) << ", world '"
+            << sim_world->name() << "') linking to " << config.link.server_address << std::endl;
+  int signal = 0;
+  sigwait(&signals, &signal);
+  std::cout << "avs-onboard: " << (signal == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
+  link.Stop();
+  loop.Stop();
+  laser.Deactivate();
+  base.Deactivate();
+  std::cout << "avs-onboard: stopped (collisions: " << base.collisions() << ", link connects: "
+            << link.stats().connects.load() << ")" << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return Run(argc, argv); }

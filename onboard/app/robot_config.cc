@@ -1,0 +1,114 @@
+#include "onboard/app/robot_config.h"
+
+#include <filesystem>
+
+#include "onboard/common/status_macros.h"
+
+namespace avs::onboard::app {
+
+const char* BackendName(Backend backend) {
+  switch (backend) {
+    case Backend::kReal: return "real";
+    case Backend::kSim: return "sim";
+    case Backend::kReplay: return "replay";
+  }
+  return "?";
+}
+
+absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
+  using common::Range;
+  r.Required("robot_id", &c->robot_id);
+  if (r.ok() && (c->robot_id.empty() || c->robot_id.size() > 64 ||
+                 c->robot_id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
+                     std::string::npos)) {
+    r.Error("robot_id", "must be 1-64 characters of [A-Za-z0-9_.-]");
+  }
+  r.Section("hardware", true, [&](common::ConfigReader& h) {
+    h.Enum("backend", &c->backend, {{"real", Backend::kReal}, {"sim", Backend::kSim}, {"replay", Backend::kReplay}},
+           true);
+    h.Optional("replay_file", &c->replay_file);
+    h.Section("sim", false, [&](common::ConfigReader& s) {
+      s.Required("world_file", &c->sim.world_file);
+      if (s.Has("start")) {
+        c->sim.has_start = true;
+        s.Optional("start", &c->sim.start);
+      }
+      s.Optional("odometry_noise_fraction", &c->sim.odometry_noise_fraction, Range{0, 0.5})
+          .Optional("odometry_heading_noise_deg_per_m", &c->sim.odometry_heading_noise_deg_per_m, Range{0, 45})
+          .Optional("laser_range_noise_m", &c->sim.laser_range_noise_m, Range{0, 1});
+      int64_t seed = static_cast<int64_t>(c->sim.seed);
+      s.Optional("seed", &seed, Range{0, 9.0e15});
+      c->sim.seed = static_cast<uint64_t>(seed);
+    });
+    if (h.ok() && c->backend == Backend::kSim && c->sim.world_file.empty()) {
+      h.Error("sim", "backend 'sim' needs a sim section with world_file");
+    }
+    if (h.ok() && c->backend == Backend::kReplay && c->replay_file.empty()) {
+      h.Error("replay_file", "backend 'replay' needs replay_file");
+    }
+  });
+  r.Section("link", true, [&](common::ConfigReader& l) {
+    link::LinkConfig& k = c->link;
+    l.Required("server_address", &k.server_address)
+        .Optional("heartbeat_period_s", &k.heartbeat_period_s, Range{0.01, 5})
+        .Optional("server_timeout_s", &k.server_timeout_s, Range{0.05, 60})
+        .Optional("reconnect_initial_s", &k.reconnect_initial_s, Range{0.01, 2})
+        .Optional("reconnect_max_s", &k.reconnect_max_s, Range{0.01, 2})
+        .Optional("command_max_age_s", &k.command_max_age_s, Range{0.01, 60})
+        .Optional("max_message_bytes", &k.max_message_bytes, Range{1024, 1024.0 * 1024 * 1024})
+        .Optional("telemetry_rate_hz", &k.telemetry_rate_hz, Range{0.1, 100});
+    int64_t buffer = static_cast<int64_t>(k.telemetry_buffer);
+    l.Optional("telemetry_buffer", &buffer, Range{16, 1e7});
+    k.telemetry_buffer = static_cast<size_t>(buffer);
+    if (l.ok() && k.reconnect_max_s < k.reconnect_initial_s) {
+      l.Error("reconnect_max_s", "must be >= reconnect_initial_s");
+    }
+  });
+  r.Section("control", true, [&](common::ConfigReader& l) {
+    control::ControlConfig& k = c->control;
+    l.Optional("rate_hz", &k.rate_hz, Range{10, 1000})
+        .Optional("telemetry_rate_hz", &k.telemetry_rate_hz, Range{1, 100})
+        .Optional("realtime_priority", &k.realtime_priority, Range{0, 99})
+        .Optional("link_timeout_s", &k.link_timeout_s, Range{0.02, 10})
+        .Optional("laser_timeout_s", &k.laser_timeout_s, Range{0.05, 10})
+        .Optional("lookahead_m", &k.lookahead_m, Range{0.05, 5})
+        .Optional("goal_tolerance_m", &k.goal_tolerance_m, Range{0.01, 2})
+        .Optional("yaw_tolerance_rad", &k.yaw_tolerance_rad, Range{0.001, 1})
+        .Optional("heading_gain", &k.heading_gain, Range{0.01, 20})
+        .Optional("blocked_timeout_s", &k.blocked_timeout_s, Range{0.1, 600});
+  });
+  r.Section("base", true, [&](common::ConfigReader& b) {
+    control::ControlConfig& k = c->control;
+    b.Required("wheel_radius_m", &k.wheel_radius_m, Range{0.01, 1})
+        .Required("track_width_m", &k.track_width_m, Range{0.05, 3})
+        .Required("robot_radius_m", &k.robot_radius_m, Range{0.05, 2})
+        .Required("max_linear_mps", &k.max_linear_mps, Range{0.01, 5})
+        .Required("max_angular_radps", &k.max_angular_radps, Range{0.01, 10})
+        .Optional("max_linear_accel_mps2", &k.max_linear_accel_mps2, Range{0.01, 20})
+        .Optional("max_angular_accel_radps2", &k.max_angular_accel_radps2, Range{0.01, 50})
+        .Required("safety_margin_m", &k.safety_margin_m, Range{0, 2});
+  });
+  r.Section("laser", false, [&](common::ConfigReader& l) {
+    l.Optional("mount", &c->laser_mount).Optional("height_m", &c->laser_height_m, Range{0.01, 3});
+  });
+  return r.Finish();
+}
+
+absl::StatusOr<RobotConfig> LoadRobotConfig(const std::string& path) {
+  AVS_ASSIGN_OR_RETURN(common::ConfigDocument doc, common::LoadConfigFile(path));
+  RobotConfig config;
+  config.source_file = path;
+  common::ConfigReader reader(doc);
+  AVS_RETURN_IF_ERROR(ParseRobotConfig(reader, &config));
+  // Files named in the config are relative to its folder.
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (!config.sim.world_file.empty() && std::filesystem::path(config.sim.world_file).is_relative()) {
+    config.sim.world_file = (dir / config.sim.world_file).lexically_normal().string();
+  }
+  if (!config.replay_file.empty() && std::filesystem::path(config.replay_file).is_relative()) {
+    config.replay_file = (dir / config.replay_file).lexically_normal().string();
+  }
+  return config;
+}
+
+}  // namespace avs::onboard::app

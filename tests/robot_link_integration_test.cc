@@ -1,0 +1,190 @@
+// The real avs-server and avs-onboard processes (simulated hardware) on loopback:
+// the robot says hello, telemetry arrives, commands round-trip with their acks,
+// bad robot configs exit 2, and the robot reconnects within 3 s of a server restart.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "avs/v1/search.grpc.pb.h"
+#include "grpcpp/create_channel.h"
+#include "tests/support/process.h"
+
+namespace avs::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::unique_ptr<grpc::ClientContext> Context() {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  return context;
+}
+
+class RobotLinkIntegrationTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir();
+    port_ = FreePort();
+    StartServer();
+    onboard_ = std::make_unique<Process>(
+        std::vector<std::string>{BinPath("avs-onboard"), "--config", "firmware_config/robot.yaml", "--server",
+                                 address()},
+        dir_, "onboard");
+  }
+  void TearDown() override {
+    onboard_->Signal(SIGINT);
+    EXPECT_EQ(onboard_->Wait(std::chrono::seconds(10)), std::optional<int>(0)) << onboard_->Stderr();
+    server_->Signal(SIGTERM);
+    server_->Wait(std::chrono::seconds(10));
+    std::filesystem::remove_all(dir_);
+  }
+  void StartServer() {
+    const std::string port_file = dir_ + "/server.port";
+    std::filesystem::remove(port_file);
+    server_ = std::make_unique<Process>(
+        std::vector<std::string>{BinPath("avs-server"), "--listen", address(), "--port-file", port_file}, dir_,
+        "server");
+    // Connect the test's own client only once the server serves: a channel that
+    // failed its first attempt sits in backoff and would add seconds to what the
+    // reconnect test measures.
+    ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(port_file); }, std::chrono::seconds(10)))
+        << server_->Stderr();
+    grpc::ChannelArguments args;
+    args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 50);
+    args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 50);
+    args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 200);
+    channel_ = grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args);
+    search_ = avs::v1::SearchService::NewStub(channel_);
+  }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  std::optional<avs::v1::Robot> Robot() {
+    avs::v1::ListRobotsResponse response;
+    if (!search_->ListRobots(Context().get(), {}, &response).ok()) return std::nullopt;
+    for (const auto& r : response.robots()) {
+      if (r.robot_id() == "avs-robot-1") return r;
+    }
+    return std::nullopt;
+  }
+  bool WaitConnected(std::chrono::milliseconds timeout) {
+    return WaitFor(
+        [&] {
+          auto r = Robot();
+          return r && r->connected();
+        },
+        timeout);
+  }
+  avs::v1::SendCommandResponse Send(const avs::v1::Command& command, grpc::Status* status) {
+    avs::v1::SendCommandRequest request;
+    request.set_robot_id("avs-robot-1");
+    *request.mutable_command() = command;
+    avs::v1::SendCommandResponse response;
+    *status = search_->SendCommand(Context().get(), request, &response);
+    return response;
+  }
+
+  std::string dir_;
+  int port_ = 0;
+  std::unique_ptr<Process> server_, onboard_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<avs::v1::SearchService::Stub> search_;
+};
+
+TEST_F(RobotLinkIntegrationTest, HelloTelemetryAndCommandsRoundTrip) {
+  ASSERT_TRUE(WaitConnected(std::chrono::seconds(15))) << onboard_->Stderr();
+  auto robot = Robot();
+  EXPECT_EQ(robot->hello().hardware(), "sim");
+  EXPECT_EQ(robot->hello().firmware_config_sha256().size(), 64u);
+  // Odometry at 20 Hz and laser scans at 10 Hz arrive.
+  ASSERT_TRUE(WaitFor([&] { return Robot()->telemetry_received() >= 40; }, std::chrono::seconds(10)));
+
+  // A path 1 m ahead: acknowledged, and the robot drives (odometry moves).
+  const avs::v1::Pose2D start = Robot()->pose_odom();
+  avs::v1::Command follow;
+  auto* waypoint = follow.mutable_follow_path()->add_waypoints();
+  waypoint->set_x(start.x() + std::cos(start.yaw()) * 1.0);
+  waypoint->set_y(start.y() + std::sin(start.yaw()) * 1.0);
+  grpc::Status status;
+  avs::v1::SendCommandResponse response = Send(follow, &status);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_ACCEPTED);
+  EXPECT_GT(response.ack().command_id(), 0u);
+  EXPECT_TRUE(WaitFor(
+      [&] {
+        const avs::v1::Pose2D p = Robot()->pose_odom();
+        return std::hypot(p.x() - start.x(), p.y() - start.y()) > 0.3;
+      },
+      std::chrono::seconds(10)));
+
+  avs::v1::Command stop;
+  stop.mutable_stop();
+  response = Send(stop, &status);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_ACCEPTED);
+
+  // The robot has no pan-tilt unit in this configuration: the ack says so.
+  avs::v1::Command pan;
+  pan.mutable_set_pan_tilt()->set_pan_rad(0.5);
+  response = Send(pan, &status);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED);
+
+  // An empty path is invalid, and both processes carry on.
+  avs::v1::Command empty;
+  empty.mutable_follow_path();
+  response = Send(empty, &status);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_REJECTED_INVALID);
+  EXPECT_TRUE(server_->Running());
+  EXPECT_TRUE(onboard_->Running());
+}
+
+TEST_F(RobotLinkIntegrationTest, ReconnectsWithinThreeSecondsOfAServerRestart) {
+  ASSERT_TRUE(WaitConnected(std::chrono::seconds(15))) << onboard_->Stderr();
+  server_->Signal(SIGTERM);
+  ASSERT_TRUE(server_->Wait(std::chrono::seconds(10)).has_value());
+  const auto restarted = std::chrono::steady_clock::now();
+  StartServer();
+  ASSERT_TRUE(WaitConnected(std::chrono::seconds(10))) << onboard_->Stderr();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - restarted).count();
+  EXPECT_LT(seconds, 3.0);
+  RecordProperty("reconnect_s", std::to_string(seconds));
+  // Telemetry flows on the new session.
+  EXPECT_TRUE(WaitFor([&] { return Robot()->telemetry_received() >= 10; }, std::chrono::seconds(5)));
+}
+
+TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {
+  const std::string dir = MakeTempDir();
+  const std::string shipped = ReadFile("firmware_config/robot.yaml");
+  struct Case {
+    std::string from, to, expected;
+  } cases[] = {
+      {"  max_linear_mps: 0.5", "  max_linear_mps: -1", "base.max_linear_mps: expected a number in"},
+      {"  heartbeat_period_s: 0.1", "  heartbeat_periood_s: 0.1", "link.heartbeat_periood_s: unknown key"},
+      {"  safety_margin_m: 0.15", "  safety_margin_m: [1]", "base.safety_margin_m: expected a finite number"},
+      {"world_file: ../tools/sim/worlds/three_rooms.yaml", "world_file: no_such_world.yaml", "no_such_world.yaml"},
+  };
+  for (const Case& c : cases) {
+    std::string text = shipped;
+    ASSERT_NE(text.find(c.from), std::string::npos) << c.from;
+    text.replace(text.find(c.from), c.from.size(), c.to);
+    // Keep relative paths valid: write next to the shipped config.
+    const std::string path = "firmware_config/.test_broken_robot.yaml";
+    std::ofstream(path) << text;
+    std::string out;
+    EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--config", path}, &out), 2) << c.to;
+    EXPECT_THAT(out, HasSubstr(c.expected)) << c.to;
+    if (c.expected != "no_such_world.yaml") EXPECT_THAT(out, HasSubstr(".test_broken_robot.yaml:")) << out;
+    std::filesystem::remove(path);
+  }
+  std::string out;
+  EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--config", dir + "/missing.yaml"}, &out), 2);
+  EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--frobnicate"}, &out), 2);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace avs::testing
