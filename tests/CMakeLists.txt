@@ -29,3 +29,7 @@ avs_cc_test(NAME robot_link_integration_test
   DEPS avs::test_process avs::protos gRPC::grpc++
   LABELS integration TIMEOUT 300)
 add_dependencies(robot_link_integration_test avs-server avs-onboard)
+
+avs_cc_test(NAME shipped_configs_test
+  SRCS shipped_configs_test.cc
+  DEPS avs::robot_config avs::server_config avs::sim_world)

@@ -230,6 +230,12 @@ TEST(ServerIntegrationTest, AvsctlUsageAndUnreachableExitCodes) {
   Server server;
   EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "search", "frobnicate"}, &out), 2);
   EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "search", "start", "--robot", "r"}, &out), 2);
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "robots", "goto", "r", "nan", "1"}, &out), 2);
+  EXPECT_THAT(out, HasSubstr("finite X and Y"));
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "robots", "goto", "r", "1", "1", "--speed", "0"}, &out),
+            2);
+  // A well-formed goto to a robot that is not connected is rejected by the server.
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "robots", "goto", "r", "1", "1"}, &out), 4);
 }
 
 TEST(ServerIntegrationTest, RefusesNonLoopbackWithoutTlsAndBadConfigs) {

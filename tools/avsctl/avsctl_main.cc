@@ -3,6 +3,7 @@
 //   avsctl [--server HOST:PORT] [--token T] health
 //   avsctl robots list
 //   avsctl robots stop ROBOT
+//   avsctl robots goto ROBOT X Y [--speed MPS]   (a straight path to map-frame X, Y)
 //   avsctl search start --robot ROBOT --target LABEL [--method M] [--map unknown|known] [--timeout S]
 //   avsctl search watch SEARCH_ID [--from N]
 //   avsctl search get SEARCH_ID
@@ -10,11 +11,14 @@
 //   avsctl map get --robot ROBOT
 //
 // Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "avs/v1/search.grpc.pb.h"
 #include "google/protobuf/util/json_util.h"
@@ -35,6 +39,7 @@ struct Options {
   std::string robot, target, method = "informed", map = "unknown";
   double search_timeout_s = 0;
   int64_t from = 1;
+  double speed_mps = 0.4;
 };
 
 int StatusExit(const grpc::Status& status, const std::string& what) {
@@ -110,6 +115,7 @@ int Run(int argc, char** argv) {
                                 "  health                      server health (grpc.health.v1)\n"
                                 "  robots list                 connected robots\n"
                                 "  robots stop ROBOT           send Stop to a robot\n"
+                                "  robots goto ROBOT X Y       drive straight to map-frame X, Y (m) [--speed MPS]\n"
                                 "  search start --robot R --target LABEL [--method M] [--map unknown|known] [--timeout S]\n"
                                 "  search watch SEARCH_ID [--from N]\n"
                                 "  search get SEARCH_ID\n"
@@ -127,6 +133,7 @@ int Run(int argc, char** argv) {
   flags.AddString("method", &o.method, "informed | uninformed | frontier (search start)");
   flags.AddString("map", &o.map, "unknown | known (search start)");
   flags.AddDouble("timeout", &o.search_timeout_s, "search time limit, seconds, 0 = none (search start)");
+  flags.AddDouble("speed", &o.speed_mps, "top speed, m/s (robots goto)");
   flags.AddInt("from", &o.from, "first event sequence number (search watch)");
   int exit_code = 0;
   if (!flags.Parse(argc, argv, &exit_code)) return exit_code;
@@ -191,24 +198,43 @@ int Run(int argc, char** argv) {
     for (const auto& r : response.robots()) {
       std::cout << r.robot_id() << "  " << (r.connected() ? "connected" : "disconnected")
                 << "  hardware=" << r.hello().hardware() << "  telemetry=" << r.telemetry_received()
-                << "  pose_odom=(" << r.pose_odom().x() << ", " << r.pose_odom().y() << ", " << r.pose_odom().yaw()
+                << "  pose_odom=(" << absl::StrFormat("%.2f m, %.2f m, %.2f rad", r.pose_odom().x(), r.pose_odom().y(),
+                                                      r.pose_odom().yaw())
                 << ")  connections=" << r.connections() << "  rejected=" << r.rejected_messages()
                 << (r.active_search_id().empty() ? "" : "  search=" + r.active_search_id()) << "\n";
     }
     return kOk;
   }
-  if (command == "robots" && sub == "stop" && args.size() == 3) {
+  auto send_command = [&](const std::string& robot, const avs::v1::Command& command, const std::string& what) {
     grpc::ClientContext context;
     PrepareContext(&context, o, false);
     avs::v1::SendCommandRequest request;
-    request.set_robot_id(args[2]);
-    request.mutable_command()->mutable_stop();
+    request.set_robot_id(robot);
+    *request.mutable_command() = command;
     avs::v1::SendCommandResponse response;
     grpc::Status status = search->SendCommand(&context, request, &response);
-    if (!status.ok()) return StatusExit(status, "robots stop");
+    if (!status.ok()) return StatusExit(status, what);
     std::cout << "command " << response.ack().command_id() << ": "
               << avs::v1::AckStatus_Name(response.ack().status()) << "\n";
     return response.ack().status() == avs::v1::ACK_STATUS_ACCEPTED ? kOk : kRejected;
+  };
+  if (command == "robots" && sub == "stop" && args.size() == 3) {
+    avs::v1::Command stop;
+    stop.mutable_stop();
+    return send_command(args[2], stop, "robots stop");
+  }
+  if (command == "robots" && sub == "goto" && args.size() == 5) {
+    double x = 0, y = 0;
+    if (!absl::SimpleAtod(args[3], &x) || !absl::SimpleAtod(args[4], &y) || !std::isfinite(x) || !std::isfinite(y)) {
+      return usage("robots goto needs finite X and Y in metres");
+    }
+    if (!(o.speed_mps > 0)) return usage("--speed must be > 0");
+    avs::v1::Command follow;
+    auto* waypoint = follow.mutable_follow_path()->add_waypoints();
+    waypoint->set_x(x);
+    waypoint->set_y(y);
+    follow.mutable_follow_path()->set_max_speed_mps(o.speed_mps);
+    return send_command(args[2], follow, "robots goto");
   }
   if (command == "search" && sub == "start" && args.size() == 2) {
     if (o.robot.empty() || o.target.empty()) return usage("search start needs --robot and --target");
