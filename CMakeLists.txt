@@ -17,6 +17,8 @@ find_package(absl CONFIG REQUIRED)
 find_package(yaml-cpp CONFIG REQUIRED)
 find_package(GTest CONFIG REQUIRED)
 find_package(benchmark CONFIG REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann ml)
+find_package(octomap CONFIG REQUIRED)  # imported targets octomap, octomath
 
 include(tools/cmake/avs.cmake)
 
