@@ -40,6 +40,33 @@ base:
   max_angular_accel_radps2: 3.0
   safety_margin_m: 0.15
 
+# The drives' CAN bus. On the robot: socketcan (e.g. can0). In simulation:
+# in_process (the simulated drives run inside avs-onboard, stepped by its
+# control loop) or udp (cannelloni frames to avs-sim-drives in another process).
+can:
+  transport: in_process
+  in_process: {rx_capacity: 256}   # frames buffered per sender
+  # transport: socketcan
+  # socketcan: {interface: can0, max_restarts: 3, restart_delay_s: 0.1}
+  # transport: udp
+  # udp: {local_address: 127.0.0.1, local_port: 20000, remote_address: 127.0.0.1, remote_port: 20001}
+
+# CANopen CiA 402 drives in velocity mode (DESIGN.md §5). Velocities in wheel rad/s.
+drives:
+  heartbeat_period_s: 0.1       # our heartbeat (producer, 0x700 + master_node_id)
+  heartbeat_timeout_s: 0.3      # a drive silent this long -> quick stop, fault reported
+  boot_timeout_s: 5.0
+  enable_timeout_s: 2.0
+  drive_heartbeat_period_s: 0.1 # the drives' 0x1017
+  drive_heartbeat_timeout_s: 0.3 # the drives' 0x1016 consumer time for our heartbeat
+  master_node_id: 127
+  axes:
+    - {name: left, node_id: 1, encoder_counts_per_rev: 4096, gear_ratio: 24, max_velocity_radps: 12}
+    - {name: right, node_id: 2, encoder_counts_per_rev: 4096, gear_ratio: 24, invert: true, max_velocity_radps: 12}
+
+# Dynamics of the simulated drives (sim backend with in_process, and avs-sim-drives).
+sim_drives: {max_acceleration_radps2: 20, quick_stop_deceleration_radps2: 40, tpdo_period_s: 0.01, boot_delay_s: 0.05}
+
 laser:
   mount: [0.15, 0.0, 0.0]       # x, y, yaw in base_link
   height_m: 0.3

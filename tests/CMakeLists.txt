@@ -33,3 +33,11 @@ add_dependencies(robot_link_integration_test avs-server avs-onboard)
 avs_cc_test(NAME shipped_configs_test
   SRCS shipped_configs_test.cc
   DEPS avs::robot_config avs::server_config avs::sim_world)
+
+avs_cc_test(NAME base_on_can_test
+  SRCS base_on_can_test.cc
+  DEPS avs::drive_base avs::robot_config avs::control avs::sim_drives avs::can avs::spsc_queue)
+
+avs_cc_test(NAME rt_noalloc_test
+  SRCS rt_noalloc_test.cc
+  DEPS avs::drive_base avs::robot_config avs::control avs::sim_drives avs::can avs::spsc_queue)

@@ -1,12 +1,18 @@
 avs_cc_library(NAME robot_config
   SRCS robot_config.cc
   HDRS robot_config.h
-  DEPS avs::config avs::status avs::control avs::link)
+  DEPS avs::config avs::status avs::control avs::link avs::can avs::canopen avs::sim_drives)
+
+avs_cc_library(NAME drive_base
+  SRCS drive_base.cc
+  HDRS drive_base.h
+  DEPS avs::control avs::canopen avs::can avs::status)
 
 avs_cc_library(NAME sim_hardware
   SRCS sim_hardware.cc
   HDRS sim_hardware.h
-  DEPS avs::robot_config avs::control avs::spsc_queue avs::sim_world absl::strings)
+  DEPS avs::robot_config avs::drive_base avs::control avs::spsc_queue avs::sim_world avs::sim_drives avs::can
+       absl::strings)
 
 avs_cc_binary(NAME avs-onboard
   SRCS onboard_main.cc

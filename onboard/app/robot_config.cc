@@ -88,10 +88,22 @@ absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
         .Optional("max_angular_accel_radps2", &k.max_angular_accel_radps2, Range{0.01, 50})
         .Required("safety_margin_m", &k.safety_margin_m, Range{0, 2});
   });
+  // These parsers return their own first error (which also lands in `r` when it
+  // names a key); keep it so cross-field checks inside them are not lost.
+  absl::Status sections;
+  r.Section("can", true, [&](common::ConfigReader& k) { sections.Update(hal::ParseCanBusConfig(k, &c->can)); });
+  r.Section("drives", true,
+            [&](common::ConfigReader& d) { sections.Update(drivers::canopen::ParseDrivesConfig(d, &c->drives)); });
+  r.Section("sim_drives", false,
+            [&](common::ConfigReader& d) { sections.Update(sim::ParseSimDriveDynamics(d, &c->sim_drives)); });
+  if (r.ok() && c->can.transport == hal::CanTransport::kInProcess && c->backend != Backend::kSim) {
+    r.Error("can.transport", "in_process is only for the sim backend (the drives run inside avs-onboard)");
+  }
   r.Section("laser", false, [&](common::ConfigReader& l) {
     l.Optional("mount", &c->laser_mount).Optional("height_m", &c->laser_height_m, Range{0.01, 3});
   });
-  return r.Finish();
+  AVS_RETURN_IF_ERROR(r.Finish());
+  return sections;
 }
 
 absl::StatusOr<RobotConfig> LoadRobotConfig(const std::string& path) {

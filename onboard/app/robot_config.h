@@ -9,7 +9,10 @@
 #include "absl/status/statusor.h"
 #include "onboard/common/config.h"
 #include "onboard/control/control_loop.h"
+#include "onboard/drivers/canopen/drives_config.h"
+#include "onboard/hal/can/can_bus_config.h"
 #include "onboard/link/robot_link_client.h"
+#include "tools/sim/drives/sim_cia402_drive.h"
 
 namespace avs::onboard::app {
 
@@ -36,6 +39,13 @@ struct RobotConfig {
   SimHardwareConfig sim;
   link::LinkConfig link;
   control::ControlConfig control;
+  // The drives' CAN bus (`can:`) and the drives on it (`drives:`). With the sim
+  // backend and `transport: in_process`, the simulated drives run inside
+  // avs-onboard with the dynamics of `sim_drives:`; with `udp` they are another
+  // process (avs-sim-drives reads the same file).
+  hal::CanBusConfig can;
+  drivers::canopen::DrivesConfig drives;
+  sim::SimDriveDynamics sim_drives;
   double laser_height_m = 0.3;
   // Laser mount in base_link.
   std::array<double, 3> laser_mount{0.15, 0.0, 0.0};

@@ -4,93 +4,103 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "onboard/common/status_macros.h"
 
 namespace avs::onboard::app {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// The robot body spans the floor to 1.5 m: it hits table tops, not just legs.
-constexpr sim::HeightBand kBody{0.0, 1.5};
 
-double Ramp(double current, double target, double step) {
-  return current + std::clamp(target - current, -step, step);
+std::chrono::nanoseconds ToNs(double s) { return std::chrono::nanoseconds(static_cast<int64_t>(s * 1e9)); }
+
+sim::DiffDriveOptions RobotOptions(const RobotConfig& config) {
+  sim::DiffDriveOptions o;
+  o.wheel_radius_m = config.control.wheel_radius_m;
+  o.track_width_m = config.control.track_width_m;
+  o.body_radius_m = config.control.robot_radius_m;
+  // The drives limit speed and acceleration; the body follows the wheels they report.
+  o.max_wheel_speed_radps = 1e3;
+  o.max_wheel_accel_radps2 = 1e6;
+  o.odometry_noise.distance_stddev_m_per_sqrt_m = config.sim.odometry_noise_fraction;
+  o.odometry_noise.heading_stddev_rad_per_sqrt_m = config.sim.odometry_heading_noise_deg_per_m * kPi / 180.0;
+  return o;
 }
 
 }  // namespace
 
-SimBase::SimBase(const RobotConfig& config, const sim::World* world)
-    : config_(config), world_(world), rng_(config.sim.seed) {}
+SimBase::SimBase(const RobotConfig& config, const sim::World* world) : config_(config), world_(world) {}
+
+SimBase::~SimBase() { Deactivate(); }
 
 absl::Status SimBase::Configure() {
   const sim::Pose2 start = world_->robot_start();
-  x_ = config_.sim.has_start ? config_.sim.start[0] : start.p.x;
-  y_ = config_.sim.has_start ? config_.sim.start[1] : start.p.y;
-  yaw_ = config_.sim.has_start ? config_.sim.start[2] : start.yaw_rad;
-  if (world_->RoomAt({x_, y_}) < 0) {
-    return absl::InvalidArgumentError(absl::StrCat(config_.source_file, ": hardware.sim.start (", x_, ", ", y_,
-                                                   ") is outside every room of the world"));
+  sim::Pose2 pose = start;
+  if (config_.sim.has_start) pose = sim::Pose2{{config_.sim.start[0], config_.sim.start[1]}, config_.sim.start[2]};
+  if (world_->RoomAt(pose.p) < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(config_.source_file, ": hardware.sim.start (", pose.p.x, ", ",
+                                                   pose.p.y, ") is outside every room of the world"));
   }
-  if (world_->obstacles().CircleCollision({x_, y_}, config_.control.robot_radius_m, kBody).has_value()) {
+  if (world_->obstacles()
+          .CircleCollision(pose.p, config_.control.robot_radius_m, sim::HeightBand{0.0, RobotOptions(config_).body_height_m})
+          .has_value()) {
     return absl::InvalidArgumentError(
         absl::StrCat(config_.source_file, ": the robot's start pose collides with an obstacle"));
   }
-  return absl::OkStatus();
+  robot_ = std::make_unique<sim::DiffDriveRobot>(RobotOptions(config_), pose, config_.sim.seed);
+
+  hal::InProcessBus* in_process = nullptr;
+  if (config_.can.transport == hal::CanTransport::kInProcess) {
+    bus_ = std::make_unique<hal::InProcessBus>();
+    in_process = bus_.get();
+    hal::InProcessEndpointOptions drives_side = config_.can.in_process;
+    drives_side.name = "sim-drives";
+    sim_endpoint_ = bus_->CreateEndpoint(drives_side);
+    AVS_RETURN_IF_ERROR(sim_endpoint_->Configure());
+    AVS_ASSIGN_OR_RETURN(sim_drives_, sim::SimDriveGroup::Create(config_.drives, config_.sim_drives, sim_endpoint_.get()));
+  }
+  AVS_ASSIGN_OR_RETURN(master_bus_, hal::CreateCanBus(config_.can, in_process));
+  drive_base_ = std::make_unique<DriveBase>(config_.drives, master_bus_.get());
+  return drive_base_->Configure();
 }
 
-absl::Status SimBase::Activate() { return absl::OkStatus(); }
+absl::Status SimBase::Activate() {
+  if (sim_endpoint_ != nullptr) AVS_RETURN_IF_ERROR(sim_endpoint_->Activate());
+  return drive_base_->Activate();
+}
+
+void SimBase::Deactivate() {
+  if (drive_base_ != nullptr) drive_base_->Deactivate();
+  if (sim_endpoint_ != nullptr) sim_endpoint_->Deactivate().IgnoreError();
+}
+
+void SimBase::RequestFaultReset() noexcept { drive_base_->RequestFaultReset(); }
 
 control::IoResult SimBase::Read(double now_s, double period_s, control::WheelFeedback* out) noexcept {
   const double dt = last_s_ < 0 ? 0.0 : std::min(now_s - last_s_, 5 * period_s);
   last_s_ = now_s;
-  const control::ControlConfig& c = config_.control;
-  // Wheel speeds follow the command within the acceleration limit.
-  const double wheel_accel = c.max_linear_accel_mps2 / c.wheel_radius_m;
-  left_radps_ = Ramp(left_radps_, left_cmd_, wheel_accel * dt);
-  right_radps_ = Ramp(right_radps_, right_cmd_, wheel_accel * dt);
-  const double v = 0.5 * (left_radps_ + right_radps_) * c.wheel_radius_m;
-  const double w = (right_radps_ - left_radps_) * c.wheel_radius_m / c.track_width_m;
-  const double yaw_mid = yaw_ + 0.5 * w * dt;
-  const double nx = x_ + v * dt * std::cos(yaw_mid);
-  const double ny = y_ + v * dt * std::sin(yaw_mid);
-  const bool blocked = world_->obstacles().CircleCollision({nx, ny}, c.robot_radius_m, kBody).has_value();
-  double dl = 0, dr = 0;
-  if (blocked) {
-    if (!in_collision_) collisions_.fetch_add(1);
-    in_collision_ = true;
-    left_radps_ = right_radps_ = 0;
-  } else {
-    in_collision_ = false;
-    x_ = nx;
-    y_ = ny;
-    yaw_ = std::remainder(yaw_ + w * dt, 2 * kPi);
-    dl = left_radps_ * dt;
-    dr = right_radps_ * dt;
+  // The drives act on the frames the master sent last cycle and report back.
+  if (sim_drives_ != nullptr && dt > 0) sim_drives_->Step(ToNs(now_s), ToNs(dt));
+  const control::IoResult result = drive_base_->Read(now_s, period_s, out);
+  // The body follows the wheels: the simulated drives' own speeds in-process,
+  // else what the drives report over the bus.
+  double left = out->left_radps, right = out->right_radps;
+  if (sim_drives_ != nullptr) {
+    left = sim_drives_->drive(drive_base_->left_axis()).wheel_velocity_radps();
+    right = sim_drives_->drive(drive_base_->right_axis()).wheel_velocity_radps();
   }
-  // Encoder noise: each wheel's travel scaled by (1 + ε); ε ~ N(0, σ·sqrt(1/ds))
-  // so the error grows like the configured fraction of distance (random walk).
-  const double sigma = config_.sim.odometry_noise_fraction;
-  const double heading_sigma = config_.sim.odometry_heading_noise_deg_per_m * kPi / 180 * c.track_width_m / 2;
-  const double ds_l = std::abs(dl * c.wheel_radius_m), ds_r = std::abs(dr * c.wheel_radius_m);
-  left_enc_rad_ += dl + (sigma * std::sqrt(ds_l) * unit_(rng_) + heading_sigma * std::sqrt(ds_l) * unit_(rng_)) /
-                            c.wheel_radius_m * (dl >= 0 ? 1 : -1);
-  right_enc_rad_ += dr + (sigma * std::sqrt(ds_r) * unit_(rng_) - heading_sigma * std::sqrt(ds_r) * unit_(rng_)) /
-                             c.wheel_radius_m * (dr >= 0 ? 1 : -1);
-  out->left_rad = left_enc_rad_;
-  out->right_rad = right_enc_rad_;
-  out->left_radps = left_radps_;
-  out->right_radps = right_radps_;
-  out->enabled = true;
-  out->fault = false;
-  out->heartbeat_lost = false;
-  poses_.TryPush({now_s, x_, y_, yaw_});
-  return control::IoResult::kOk;
+  robot_->SetWheelVelocityCommand(left, right);
+  if (dt > 0) {
+    robot_->Step(*world_, dt);
+    collisions_.store(static_cast<uint64_t>(robot_->collision_count()));
+  }
+  const sim::Pose2& p = robot_->X_map_base();
+  poses_.TryPush({now_s, p.p.x, p.p.y, p.yaw_rad});
+  return result;
 }
 
-control::IoResult SimBase::Write(double, double, double left_radps, double right_radps, bool quick_stop) noexcept {
-  left_cmd_ = quick_stop ? 0 : left_radps;
-  right_cmd_ = quick_stop ? 0 : right_radps;
-  if (quick_stop) left_radps_ = right_radps_ = 0;
-  return control::IoResult::kOk;
+control::IoResult SimBase::Write(double now_s, double period_s, double left_radps, double right_radps,
+                                 bool quick_stop) noexcept {
+  return drive_base_->Write(now_s, period_s, left_radps, right_radps, quick_stop);
 }
 
 SimLaser::SimLaser(const RobotConfig& config, const sim::World* world, SimBase* base,

@@ -1,11 +1,14 @@
 // The `sim` hardware backend of avs-onboard: the robot's base and laser simulated
-// in-process against a world file (tools/sim/world), stepped by the control loop
-// itself so simulated time is the loop's time.
+// against a world file (tools/sim/world), stepped by the control loop itself so
+// simulated time is the loop's time.
 //
-// Base: wheel velocities follow the command at the configured acceleration limits;
-// the true pose integrates them; the robot's body (a circle) colliding with a wall,
-// a closed door or furniture stops it and is counted; the encoders report the true
-// wheel angles with multiplicative noise (odometry drift, per the config).
+// Base: the control loop drives real CANopen code — DriveBase (CiA 402 master)
+// on the configured CAN bus. With `can.transport: in_process` the simulated
+// drives (tools/sim/drives) sit on the same in-process bus and are stepped here
+// each cycle; with `udp` they are another process (avs-sim-drives). Either way
+// the robot's true motion (sim::DiffDriveRobot: body collisions counted, wheel
+// slip as odometry noise per the config) follows the wheel speeds the drives
+// report, and the control loop's odometry comes from the drives' encoder TPDOs.
 // Laser: a thread at 10 Hz casts the URG-like scan (240°, 0.36°, 5.6 m) from the
 // true pose at the laser's height and hands it to the loop (SPSC) and the link.
 //
@@ -19,9 +22,13 @@
 #include <random>
 #include <thread>
 
+#include "onboard/app/drive_base.h"
 #include "onboard/app/robot_config.h"
 #include "onboard/common/spsc_queue.h"
 #include "onboard/control/hardware_interface.h"
+#include "onboard/hal/can/in_process_bus.h"
+#include "tools/sim/drives/sim_drive_group.h"
+#include "tools/sim/world/diff_drive.h"
 #include "tools/sim/world/world.h"
 
 namespace avs::onboard::app {
@@ -34,27 +41,31 @@ struct TruePose {
 class SimBase : public control::BaseInterface {
  public:
   SimBase(const RobotConfig& config, const sim::World* world);
+  ~SimBase() override;
   absl::Status Configure() override;
   absl::Status Activate() override;
   control::IoResult Read(double now_s, double period_s, control::WheelFeedback* out) noexcept override;
   control::IoResult Write(double now_s, double period_s, double left_radps, double right_radps,
                           bool quick_stop) noexcept override;
-  void Deactivate() override {}
+  void RequestFaultReset() noexcept override;
+  void Deactivate() override;
 
   common::SpscQueue<TruePose>& poses() { return poses_; }
   uint64_t collisions() const { return collisions_.load(); }
+  // The simulated drives when they run in-process, else null.
+  sim::SimDriveGroup* sim_drives() { return sim_drives_.get(); }
+  const DriveBase* drive_base() const { return drive_base_.get(); }
 
  private:
   const RobotConfig& config_;
   const sim::World* world_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> unit_{0.0, 1.0};
-  double x_ = 0, y_ = 0, yaw_ = 0;
-  double left_cmd_ = 0, right_cmd_ = 0;
-  double left_radps_ = 0, right_radps_ = 0;
-  double left_enc_rad_ = 0, right_enc_rad_ = 0;
+  std::unique_ptr<hal::InProcessBus> bus_;               // in_process only
+  std::unique_ptr<hal::CanBusInterface> sim_endpoint_;   // in_process only: the drives' side
+  std::unique_ptr<sim::SimDriveGroup> sim_drives_;       // in_process only
+  std::unique_ptr<hal::CanBusInterface> master_bus_;     // DriveBase's bus
+  std::unique_ptr<DriveBase> drive_base_;
+  std::unique_ptr<sim::DiffDriveRobot> robot_;
   double last_s_ = -1;
-  bool in_collision_ = false;
   std::atomic<uint64_t> collisions_{0};
   common::SpscQueue<TruePose> poses_{64};
 };

@@ -64,7 +64,7 @@ absl::StatusOr<std::unique_ptr<CanBusInterface>> CreateCanBus(const CanBusConfig
     case CanTransport::kInProcess:
       if (in_process_bus == nullptr) {
         return absl::FailedPreconditionError(
-            "CAN transport in_process needs the simulator's in-process bus (only avs-bench and tests provide one)");
+            "CAN transport in_process needs the simulator's in-process bus (the sim backend, avs-bench and tests provide one)");
       }
       return in_process_bus->CreateEndpoint(config.in_process);
   }
