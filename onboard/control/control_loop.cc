@@ -265,6 +265,9 @@ void ControlLoop::Run() {
       next = now;  // skip missed cycles instead of bursting
     }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    timespec woke{};
+    clock_gettime(CLOCK_MONOTONIC, &woke);
+    wake_latency_.Record((woke.tv_sec - next.tv_sec) * 1000000000LL + (woke.tv_nsec - next.tv_nsec));
   }
   // Leave the base stopped.
   base_->Write(Now(), 1.0 / config_.rate_hz, 0, 0, false);

@@ -20,6 +20,7 @@
 #include "onboard/common/spsc_queue.h"
 #include "onboard/control/control_types.h"
 #include "onboard/control/hardware_interface.h"
+#include "onboard/control/loop_timing.h"
 
 namespace avs::onboard::control {
 
@@ -72,6 +73,8 @@ class ControlLoop {
 
   const Pose2& pose_odom() const { return pose_; }
   uint64_t overruns() const { return overruns_.load(); }
+  // How late each cycle of Run() woke against its deadline.
+  LatencyHistogram::Summary wake_latency() const { return wake_latency_.Summarize(); }
 
  private:
   void Odometry(const WheelFeedback& feedback);
@@ -106,6 +109,7 @@ class ControlLoop {
   WheelFeedback feedback_{};
   uint64_t cycles_ = 0;
   std::atomic<uint64_t> overruns_{0};
+  LatencyHistogram wake_latency_;
   std::atomic<bool> running_{false};
   std::thread thread_;
 };

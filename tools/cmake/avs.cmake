@@ -174,3 +174,12 @@ function(avs_check_layering)
   endforeach()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL avs_check_layering)
+
+# The benchmark programs, one name per line, for `tools/avs bench`.
+function(avs_write_benchmark_list)
+  get_property(benchmarks GLOBAL PROPERTY AVS_BENCHMARKS)
+  list(SORT benchmarks)
+  list(JOIN benchmarks "\n" text)
+  file(WRITE ${PROJECT_BINARY_DIR}/bench/benchmarks.txt "${text}\n")
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL avs_write_benchmark_list)

@@ -46,7 +46,7 @@ void BM_MasterAndSimDrivesCycle(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["enabled"] = master.status().all_enabled ? 1 : 0;
-  state.counters["sim_realtime_factor"] =
+  state.counters["drives_realtime_factor"] =  // drives and master only
       benchmark::Counter(0.01 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MasterAndSimDrivesCycle)->Arg(2)->Arg(4);
