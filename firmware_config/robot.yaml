@@ -33,12 +33,12 @@ control:
 base:
   wheel_radius_m: 0.1
   track_width_m: 0.45
-  robot_radius_m: 0.3
+  robot_radius_m: 0.25          # Pioneer 3-DX-like body; passes 0.9 m doors with the margin below
   max_linear_mps: 0.5
   max_angular_radps: 1.0
   max_linear_accel_mps2: 0.8
   max_angular_accel_radps2: 3.0
-  safety_margin_m: 0.15
+  safety_margin_m: 0.1          # the laser never lets anything closer than this to the body
 
 # The drives' CAN bus. On the robot: socketcan (e.g. can0). In simulation:
 # in_process (the simulated drives run inside avs-onboard, stepped by its

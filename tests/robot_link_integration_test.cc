@@ -164,7 +164,7 @@ TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {
   } cases[] = {
       {"  max_linear_mps: 0.5", "  max_linear_mps: -1", "base.max_linear_mps: expected a number in"},
       {"  heartbeat_period_s: 0.1", "  heartbeat_periood_s: 0.1", "link.heartbeat_periood_s: unknown key"},
-      {"  safety_margin_m: 0.15", "  safety_margin_m: [1]", "base.safety_margin_m: expected a finite number"},
+      {"  safety_margin_m: 0.1 ", "  safety_margin_m: [1] ", "base.safety_margin_m: expected a finite number"},
       {"world_file: ../tools/sim/worlds/three_rooms.yaml", "world_file: no_such_world.yaml", "no_such_world.yaml"},
   };
   for (const Case& c : cases) {

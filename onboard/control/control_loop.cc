@@ -63,12 +63,15 @@ void ControlLoop::Odometry(const WheelFeedback& feedback) {
   w_meas_ = (feedback.right_radps - feedback.left_radps) * config_.wheel_radius_m / config_.track_width_m;
 }
 
-double ControlLoop::ForwardClearance(double /*w*/) const noexcept {
-  // Distance the robot can still move forward before a laser return enters the
-  // safety margin around its footprint (a circle of robot_radius_m).
-  const double keep = config_.robot_radius_m + config_.safety_margin_m;
-  double clearance = std::numeric_limits<double>::infinity();
+void ControlLoop::ScanToPoints() noexcept {
+  // Laser returns in the odom frame (so they stay put while the robot moves
+  // until the next scan), keeping only those that can matter within the
+  // avoidance horizon (the farthest a path can reach in it plus the margin).
   const double c = std::cos(scan_.mount_yaw_rad), s = std::sin(scan_.mount_yaw_rad);
+  const double keep = config_.robot_radius_m + config_.safety_margin_m;
+  const double reach = config_.avoidance_horizon_m + keep + 0.5;
+  const double pc = std::cos(pose_.yaw), ps = std::sin(pose_.yaw);
+  scan_point_count_ = 0;
   for (int i = 0; i < scan_.count; ++i) {
     const float r = scan_.ranges_m[i];
     if (!std::isfinite(r) || r < scan_.range_min_m) continue;
@@ -76,12 +79,102 @@ double ControlLoop::ForwardClearance(double /*w*/) const noexcept {
     const double lx = r * std::cos(a), ly = r * std::sin(a);
     const double x = scan_.mount_x_m + c * lx - s * ly;
     const double y = scan_.mount_y_m + s * lx + c * ly;
-    if (std::abs(y) >= keep) continue;
-    // Along-track distance at which this point touches the margin circle.
-    const double touch = x - std::sqrt(keep * keep - y * y);
-    if (x > 0) clearance = std::min(clearance, std::max(0.0, touch));
+    if (x * x + y * y > reach * reach) continue;
+    scan_points_[scan_point_count_++] = {pose_.x + pc * x - ps * y, pose_.y + ps * x + pc * y};
   }
-  return clearance;
+}
+
+void ControlLoop::PointsToBase() noexcept {
+  const double c = std::cos(pose_.yaw), s = std::sin(pose_.yaw);
+  for (int i = 0; i < scan_point_count_; ++i) {
+    const double dx = scan_points_[i].x - pose_.x, dy = scan_points_[i].y - pose_.y;
+    points_[i] = {c * dx + s * dy, -s * dx + c * dy};
+  }
+  point_count_ = scan_point_count_;
+}
+
+double ControlLoop::FreeArcLength(double curvature) const noexcept {
+  // How far the robot can drive forward along the arc of `curvature` (1/m,
+  // positive = left) from its current pose before any laser return enters the
+  // circle of robot_radius_m + safety_margin_m around its centre. Closed form per
+  // point (the curvature-velocity method, Simmons 1996): the centre moves on a
+  // circle of radius R about C = (0, R); a point P at distance ρ from C is within
+  // `keep` of the robot where cos(ψ − φ) ≥ (R² + ρ² − keep²) / (2Rρ).
+  // A point already inside the margin blocks only motion towards it (it must be
+  // possible to back off an obstacle that odometry drift brought too close).
+  const double keep = config_.robot_radius_m + config_.safety_margin_m;
+  const double limit = config_.avoidance_horizon_m;
+  double free = limit;
+  const bool left = curvature >= 0;
+  const double k = std::abs(curvature);
+  for (int i = 0; i < point_count_; ++i) {
+    const double x = points_[i].x;
+    const double y = left ? points_[i].y : -points_[i].y;  // mirror right turns onto left ones
+    if (x * x + y * y < keep * keep) {
+      if (x > 0) return 0.0;
+      continue;
+    }
+    double s_hit;
+    if (k < 1e-3) {
+      if (std::abs(y) >= keep || x <= 0) continue;
+      s_hit = x - std::sqrt(keep * keep - y * y);
+    } else {
+      const double R = 1.0 / k;
+      const double rho = std::hypot(x, y - R);
+      const double c0 = (R * R + rho * rho - keep * keep) / (2 * R * rho);
+      if (c0 >= 1.0) continue;  // the circle never comes within keep of it
+      const double half = c0 <= -1.0 ? kPi : std::acos(c0);
+      const double phi = std::atan2(y - R, x);
+      // The robot starts at ψ = −π/2 and moves counter-clockwise.
+      double delta = phi - half + kPi / 2;
+      delta = std::fmod(delta, 2 * kPi);
+      if (delta < 0) delta += 2 * kPi;
+      s_hit = R * delta;
+    }
+    free = std::min(free, s_hit);
+  }
+  return std::max(0.0, free);
+}
+
+double ControlLoop::SafeSpeed(double free_m) const noexcept {
+  // Fastest speed from which the robot still stops within `free_m`, allowing one
+  // cycle of reaction.
+  const double a = config_.max_linear_accel_mps2;
+  const double t = 1.0 / config_.rate_hz;
+  const double v = -a * t + std::sqrt(a * a * t * t + 2 * a * free_m);
+  return std::max(0.0, v);
+}
+
+void ControlLoop::Avoid(double v_des, double w_des, double* v, double* w) const noexcept {
+  // Local obstacle avoidance: among arcs near the path follower's, the one that
+  // best trades speed against deviation; turning in place is always safe (the
+  // body is a circle). No laser: no avoidance (the laser watchdog stops the robot).
+  *v = v_des;
+  *w = w_des;
+  if (v_des <= 1e-3 || laser_ == nullptr) return;
+  const double k_des = w_des / v_des;
+  constexpr double kOffsets[] = {0, 0.25, -0.25, 0.5, -0.5, 0.8, -0.8, 1.2, -1.2, 1.8, -1.8, 2.5, -2.5};
+  double best_score = -1e18;
+  for (double offset : kOffsets) {
+    const double k = k_des + offset;
+    const double free = FreeArcLength(k);
+    double speed = std::min(v_des, SafeSpeed(free));
+    // Respect the turn-rate limit on this arc.
+    if (std::abs(k) > 1e-6) speed = std::min(speed, config_.max_angular_radps / std::abs(k));
+    // Speed, closeness to the path's arc, and room ahead (so the robot swerves
+    // early instead of braking late in front of an obstacle).
+    const double score = speed / v_des - config_.avoidance_deviation_weight * std::abs(offset) +
+                         config_.avoidance_clearance_weight * free / config_.avoidance_horizon_m;
+    if (score > best_score) {
+      best_score = score;
+      *v = speed;
+      *w = speed * k;
+    }
+  }
+  if (*v < 0.02) {  // boxed in ahead: turn on the spot towards the path
+    *v = 0;
+    *w = w_des != 0 ? w_des : 0;
+  }
 }
 
 void ControlLoop::Finish(CommandOutcome outcome, double now_s) noexcept {
@@ -148,7 +241,8 @@ void ControlLoop::Step(double now_s) noexcept {
   // 1. Read.
   const bool base_ok = base_->Read(now_s, period, &feedback_) == IoResult::kOk;
   if (base_ok) Odometry(feedback_);
-  if (laser_ != nullptr && laser_->Read(now_s, &scan_) == IoResult::kOk) scan_received_s_ = now_s;
+  const bool scan_fresh = laser_ != nullptr && laser_->Read(now_s, &scan_) == IoResult::kOk;
+  if (scan_fresh) scan_received_s_ = now_s;
 
   // 2. Newest command preempts the active one.
   while (commands_->TryPop(&incoming_)) {
@@ -163,14 +257,15 @@ void ControlLoop::Step(double now_s) noexcept {
   double v = 0, w = 0;
   Follow(now_s, &v, &w);
 
-  // 4. Obstacle avoidance: cap forward speed so the robot stops before the margin.
-  const double clearance = laser_ != nullptr ? ForwardClearance(w) : std::numeric_limits<double>::infinity();
-  const double v_safe = std::sqrt(2 * config_.max_linear_accel_mps2 * clearance);
-  bool obstacle_stop = false;
-  if (v > v_safe) {
-    v = v_safe;
-    obstacle_stop = v_safe < 0.02;
-  }
+  // 4. Obstacle avoidance: steer around what the laser sees, and never faster
+  // than the robot can stop before the safety margin on the arc it drives.
+  if (scan_fresh) ScanToPoints();
+  PointsToBase();
+  double v_avoid = v, w_avoid = w;
+  Avoid(v, w, &v_avoid, &w_avoid);
+  const bool obstacle_stop = v > 0.02 && v_avoid < 0.02;
+  v = v_avoid;
+  w = w_avoid;
   if (obstacle_stop && have_active_ && active_.kind == CommandKind::kFollowPath) {
     if (blocked_since_s_ < 0) blocked_since_s_ = now_s;
     if (now_s - blocked_since_s_ > config_.blocked_timeout_s) Finish(CommandOutcome::kBlocked, now_s);
@@ -195,8 +290,17 @@ void ControlLoop::Step(double now_s) noexcept {
     v_cmd_ = 0;
     w_cmd_ = 0;
   } else {
-    v_cmd_ = std::min(Ramp(v_cmd_, v, config_.max_linear_accel_mps2 * period), v_safe);
+    v_cmd_ = Ramp(v_cmd_, v, config_.max_linear_accel_mps2 * period);
     w_cmd_ = Ramp(w_cmd_, w, config_.max_angular_accel_radps2 * period);
+    // The safety invariant on the arc actually commanded after the ramps.
+    if (laser_ != nullptr && v_cmd_ > 0) {
+      const double k = w_cmd_ / v_cmd_;
+      const double v_max = SafeSpeed(FreeArcLength(k));
+      if (v_cmd_ > v_max) {
+        v_cmd_ = v_max;
+        w_cmd_ = v_max * k;
+      }
+    }
   }
   const double half_track = 0.5 * config_.track_width_m;
   const double left = (v_cmd_ - w_cmd_ * half_track) / config_.wheel_radius_m;
@@ -220,7 +324,7 @@ void ControlLoop::Step(double now_s) noexcept {
     sample_.laser_stale = laser_stale;
     sample_.drive_heartbeat_lost = heartbeat_lost;
     sample_.obstacle_stop = obstacle_stop;
-    sample_.closest_obstacle_m = static_cast<float>(clearance);
+    sample_.closest_obstacle_m = static_cast<float>(laser_ != nullptr ? FreeArcLength(0.0) : 1e9);
     sample_.loop_overruns = overruns_.load(std::memory_order_relaxed);
     sample_.cycles = cycles_;
     status_->TryPush(sample_);

@@ -6,13 +6,15 @@
 // dedicated thread at the configured rate (SCHED_FIFO and mlockall where permitted).
 //
 // Safety invariants, whatever the server commands:
-//  - the robot never drives towards a laser return closer than the safety margin
-//    (the forward speed is capped so it can stop before the margin);
+//  - the robot never drives towards a laser return closer than the safety margin:
+//    it steers around obstacles on arcs near its path (curvature-velocity method)
+//    and on the arc it drives, never faster than it can stop before the margin;
 //  - server link silent beyond `link_timeout_s` → zero velocity in the same cycle;
 //  - laser older than `laser_timeout_s` → stop;
 //  - drive heartbeat lost or drive fault → quick stop of every axis.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <thread>
@@ -47,6 +49,10 @@ struct ControlConfig {
   double yaw_tolerance_rad = 0.1;
   double heading_gain = 2.0;
   double blocked_timeout_s = 15.0;  // obstacle-stopped this long → command BLOCKED
+  // Local obstacle avoidance (curvature-velocity arcs checked against the laser).
+  double avoidance_horizon_m = 2.0;         // arcs are checked this far ahead
+  double avoidance_deviation_weight = 0.3;  // score per 1/m of curvature away from the path's
+  double avoidance_clearance_weight = 0.6;  // score for a free arc over the whole horizon
 };
 
 // Shared with the link thread: when the server was last heard from (loop clock).
@@ -79,7 +85,11 @@ class ControlLoop {
  private:
   void Odometry(const WheelFeedback& feedback);
   void Follow(double now_s, double* v, double* w) noexcept;
-  double ForwardClearance(double w) const noexcept;
+  void ScanToPoints() noexcept;
+  void PointsToBase() noexcept;
+  double FreeArcLength(double curvature) const noexcept;
+  double SafeSpeed(double free_m) const noexcept;
+  void Avoid(double v_des, double w_des, double* v, double* w) const noexcept;
   void Finish(CommandOutcome outcome, double now_s) noexcept;
   void Run();
 
@@ -97,6 +107,13 @@ class ControlLoop {
   int next_waypoint_ = 0;
   double blocked_since_s_ = -1;
   LaserFrame scan_{};
+  struct Point {
+    double x, y;
+  };
+  std::array<Point, LaserFrame::kMaxRays> scan_points_{};  // last scan's nearby returns, odom frame
+  int scan_point_count_ = 0;
+  std::array<Point, LaserFrame::kMaxRays> points_{};  // the same in base_link at this cycle's pose
+  int point_count_ = 0;
   double scan_received_s_ = -1e9;
   bool have_wheels_ = false;
   double last_left_rad_ = 0, last_right_rad_ = 0;

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#include "onboard/control/control_types.h"
 
 #include "onboard/control/hardware_interface.h"
 
@@ -63,6 +66,31 @@ class FakeLaser : public LaserInterface {
       frame.ranges_m[i] = std::cos(a) > 1e-3 ? static_cast<float>(x_m / std::cos(a))
                                              : std::numeric_limits<float>::infinity();
       if (frame.ranges_m[i] > frame.range_max_m) frame.ranges_m[i] = std::numeric_limits<float>::infinity();
+    }
+  }
+
+  // A scene seen from the laser at `pose` (odom = world here; the laser sits at
+  // the base origin): an optional wall along the line x = wall_x (facing -x),
+  // and circular pillars {cx, cy, radius}.
+  struct Pillar {
+    double x, y, radius;
+  };
+  void SetScene(const Pose2& pose, double wall_x, const std::vector<Pillar>& pillars) {
+    for (int i = 0; i < frame.count; ++i) {
+      const double a = pose.yaw + frame.angle_min_rad + i * frame.angle_increment_rad;
+      const double dx = std::cos(a), dy = std::sin(a);
+      double best = std::numeric_limits<double>::infinity();
+      if (dx > 1e-9 && wall_x > pose.x) best = (wall_x - pose.x) / dx;
+      for (const Pillar& p : pillars) {
+        // |pose + t d - c|² = r²
+        const double ox = pose.x - p.x, oy = pose.y - p.y;
+        const double b = ox * dx + oy * dy, c = ox * ox + oy * oy - p.radius * p.radius;
+        const double disc = b * b - c;
+        if (disc < 0) continue;
+        const double t = -b - std::sqrt(disc);
+        if (t > 0) best = std::min(best, t);
+      }
+      frame.ranges_m[i] = best <= frame.range_max_m ? static_cast<float>(best) : std::numeric_limits<float>::infinity();
     }
   }
 
