@@ -18,6 +18,7 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))  # benchmarks run from the repo root
 
 
 def main(argv):
@@ -50,9 +51,10 @@ def main(argv):
         out = os.path.join(build, "bench", program + ".json")
         print(f"bench: {program}", file=sys.stderr, flush=True)
         started = time.monotonic()
+        env = dict(os.environ, AVS_BIN_DIR=os.path.abspath(os.path.join(build, "bin")))
         run = subprocess.run([exe, "--benchmark_format=console", f"--benchmark_out={out}",
                               "--benchmark_out_format=json"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                             text=True)
+                             text=True, env=env, cwd=REPO)
         report["runs"][program] = {"exit_code": run.returncode, "seconds": round(time.monotonic() - started, 1)}
         if run.returncode != 0:
             failed = True
@@ -84,7 +86,7 @@ def main(argv):
         target = f" (target {fig['target']})" if "target" in fig else ""
         print(f"{name:28s} {fig['value']:.4g} {fig['unit']}{target}{verdict}")
     if report["missing"]:
-        print("not measured yet (program not built): " + ", ".join(report["missing"]))
+        print("not measured in this run (program not built yet, or filtered out): " + ", ".join(report["missing"]))
     print(f"report: {path}")
     return 1 if failed else 0
 
