@@ -177,7 +177,9 @@ TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {
     std::string out;
     EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--config", path}, &out), 2) << c.to;
     EXPECT_THAT(out, HasSubstr(c.expected)) << c.to;
-    if (c.expected != "no_such_world.yaml") EXPECT_THAT(out, HasSubstr(".test_broken_robot.yaml:")) << out;
+    if (c.expected != "no_such_world.yaml") {
+      EXPECT_THAT(out, HasSubstr(".test_broken_robot.yaml:")) << out;
+    }
     std::filesystem::remove(path);
   }
   std::string out;
