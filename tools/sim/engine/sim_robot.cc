@@ -1,0 +1,74 @@
+#include "tools/sim/engine/sim_robot.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "onboard/common/status_macros.h"
+
+namespace avs::sim {
+namespace {
+
+std::chrono::nanoseconds ToNs(double s) { return std::chrono::nanoseconds(static_cast<int64_t>(s * 1e9)); }
+
+}  // namespace
+
+SimRobot::SimRobot(const World* world, const SimRobotOptions& options)
+    : world_(world), body_(options.body, options.start, options.seed), laser_(options.laser, options.seed ^ 0x5bd1e995) {}
+
+absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(const World* world, SimRobotOptions options,
+                                                           onboard::hal::CanBusInterface* drives_bus) {
+  if (world->RoomAt(options.start.p) < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("start pose (", options.start.p.x, ", ", options.start.p.y,
+                                                   ") is outside every room of world '", world->name(), "'"));
+  }
+  if (world->obstacles()
+          .CircleCollision(options.start.p, options.body.body_radius_m, HeightBand{0.0, options.body.body_height_m})
+          .has_value()) {
+    return absl::InvalidArgumentError(absl::StrCat("start pose (", options.start.p.x, ", ", options.start.p.y,
+                                                   ") collides with an obstacle of world '", world->name(), "'"));
+  }
+  size_t left = options.drives.axes.size(), right = left;
+  for (size_t i = 0; i < options.drives.axes.size(); ++i) {
+    if (options.drives.axes[i].name == "left") left = i;
+    if (options.drives.axes[i].name == "right") right = i;
+  }
+  if (left == options.drives.axes.size() || right == options.drives.axes.size()) {
+    return absl::InvalidArgumentError("drives.axes: the robot needs one axis named 'left' and one named 'right'");
+  }
+  std::unique_ptr<SimRobot> robot(new SimRobot(world, options));
+  robot->left_ = left;
+  robot->right_ = right;
+  if (drives_bus != nullptr) {
+    AVS_ASSIGN_OR_RETURN(robot->drives_, SimDriveGroup::Create(options.drives, options.drive_dynamics, drives_bus));
+  }
+  return robot;
+}
+
+void SimRobot::StepTo(double t_s) noexcept {
+  double left = 0, right = 0;
+  if (drives_ != nullptr && t_s > t_s_) {
+    drives_->Step(ToNs(t_s), ToNs(t_s - t_s_));
+    left = drives_->drive(left_).wheel_velocity_radps();
+    right = drives_->drive(right_).wheel_velocity_radps();
+  }
+  Advance(t_s, left, right);
+}
+
+void SimRobot::StepTo(double t_s, double left_radps, double right_radps) noexcept {
+  Advance(t_s, left_radps, right_radps);
+}
+
+void SimRobot::Advance(double t_s, double left_radps, double right_radps) noexcept {
+  if (!(t_s > t_s_)) return;
+  body_.SetWheelVelocityCommand(left_radps, right_radps);
+  body_.Step(*world_, t_s - t_s_);
+  t_s_ = t_s;
+  if (t_s_ >= next_scan_s_) {
+    laser_.ScanInto(*world_, body_.X_map_base(), t_s_, &scan_);
+    scan_ready_ = true;
+    next_scan_s_ += laser_.period_s();
+    if (next_scan_s_ <= t_s_) next_scan_s_ = t_s_ + laser_.period_s();
+  }
+}
+
+}  // namespace avs::sim

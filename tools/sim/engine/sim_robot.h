@@ -1,0 +1,80 @@
+// One simulated robot in a world, stepped on simulated time (DESIGN.md §6): its
+// body (sim::DiffDriveRobot: collisions, wheel slip as odometry noise), its two
+// CiA 402 wheel drives answering on a CAN bus (tools/sim/drives), and its laser
+// (sim::LaserSim at its rate). What the robot's software sees is only the CAN
+// bus and the sensor outputs — the same as on the real robot.
+//
+// Use: the caller owns the drives' bus endpoint (configured and activated) and
+// calls StepTo(t) with increasing simulated times; each call lets the drives
+// act on the frames received since the last call, moves the body with the
+// wheel speeds the drives produce, and takes a laser scan whenever one is due.
+// Or, with the drives elsewhere (another process), StepTo(t, left, right)
+// moves the body with wheel speeds reported by them.
+//
+// Invariants: no clock, no threads; StepTo does not allocate once the first
+// scan has sized the buffer. Deterministic for a seed.
+#pragma once
+
+#include <memory>
+
+#include "absl/status/statusor.h"
+#include "onboard/drivers/canopen/drives_config.h"
+#include "onboard/hal/can/can_bus_interface.h"
+#include "tools/sim/drives/sim_drive_group.h"
+#include "tools/sim/world/diff_drive.h"
+#include "tools/sim/world/laser.h"
+#include "tools/sim/world/world.h"
+
+namespace avs::sim {
+
+struct SimRobotOptions {
+  Pose2 start;  // X_map_base at t = 0
+  DiffDriveOptions body;
+  canopen::DrivesConfig drives;  // axes named "left" and "right"
+  SimDriveDynamics drive_dynamics;
+  LaserOptions laser;
+  uint64_t seed = 1;
+};
+
+class SimRobot {
+ public:
+  // `world` must outlive the robot. `drives_bus` (may be null: drives run
+  // elsewhere) must outlive it too. Fails on a start pose outside every room
+  // or in collision, or a drives config without "left" and "right".
+  static absl::StatusOr<std::unique_ptr<SimRobot>> Create(const World* world, SimRobotOptions options,
+                                                          onboard::hal::CanBusInterface* drives_bus);
+
+  // Advances simulated time to t_s (>= the previous call's).
+  void StepTo(double t_s) noexcept;
+  void StepTo(double t_s, double left_radps, double right_radps) noexcept;
+
+  // The newest scan and whether one was taken since the last TakeScan().
+  bool scan_ready() const { return scan_ready_; }
+  const LaserScan& TakeScan() {
+    scan_ready_ = false;
+    return scan_;
+  }
+
+  double time_s() const { return t_s_; }
+  const Pose2& X_map_base() const { return body_.X_map_base(); }
+  const DiffDriveRobot& body() const { return body_; }
+  int collisions() const { return body_.collision_count(); }
+  SimDriveGroup* drives() { return drives_.get(); }
+  const World& world() const { return *world_; }
+
+ private:
+  SimRobot(const World* world, const SimRobotOptions& options);
+  void Advance(double t_s, double left_radps, double right_radps) noexcept;
+
+  const World* world_;
+  DiffDriveRobot body_;
+  LaserSim laser_;
+  std::unique_ptr<SimDriveGroup> drives_;
+  size_t left_ = 0, right_ = 1;
+  double t_s_ = 0;
+  double next_scan_s_ = 0;
+  LaserScan scan_;
+  bool scan_ready_ = false;
+};
+
+}  // namespace avs::sim
