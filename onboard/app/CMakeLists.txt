@@ -11,7 +11,7 @@ avs_cc_library(NAME drive_base
 avs_cc_library(NAME sim_hardware
   SRCS sim_hardware.cc
   HDRS sim_hardware.h
-  DEPS avs::robot_config avs::drive_base avs::control avs::spsc_queue avs::sim_world avs::sim_drives avs::can
+  DEPS avs::robot_config avs::drive_base avs::control avs::spsc_queue avs::sim_world avs::sim_engine avs::can
        absl::strings)
 
 avs_cc_binary(NAME avs-onboard

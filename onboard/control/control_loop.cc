@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace avs::onboard::control {
 namespace {
@@ -73,8 +74,13 @@ void ControlLoop::ScanToPoints() noexcept {
   const double pc = std::cos(pose_.yaw), ps = std::sin(pose_.yaw);
   scan_point_count_ = 0;
   for (int i = 0; i < scan_.count; ++i) {
-    const float r = scan_.ranges_m[i];
-    if (!std::isfinite(r) || r < scan_.range_min_m) continue;
+    float r = scan_.ranges_m[i];
+    // -inf (REP-117: closer than range_min) is an obstacle at the laser; +inf and
+    // NaN are no return.
+    if (r == -std::numeric_limits<float>::infinity() || (std::isfinite(r) && r < scan_.range_min_m)) {
+      r = scan_.range_min_m;
+    }
+    if (!std::isfinite(r)) continue;
     const double a = scan_.angle_min_rad + i * scan_.angle_increment_rad;
     const double lx = r * std::cos(a), ly = r * std::sin(a);
     const double x = scan_.mount_x_m + c * lx - s * ly;

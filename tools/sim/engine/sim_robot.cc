@@ -10,10 +10,19 @@ namespace {
 
 std::chrono::nanoseconds ToNs(double s) { return std::chrono::nanoseconds(static_cast<int64_t>(s * 1e9)); }
 
+// LaserSim needs a positive rate even when this robot's laser is off.
+LaserOptions ValidLaser(LaserOptions o) {
+  if (!(o.rate_hz > 0)) o.rate_hz = 10.0;
+  return o;
+}
+
 }  // namespace
 
 SimRobot::SimRobot(const World* world, const SimRobotOptions& options)
-    : world_(world), body_(options.body, options.start, options.seed), laser_(options.laser, options.seed ^ 0x5bd1e995) {}
+    : world_(world),
+      body_(options.body, options.start, options.seed),
+      laser_(ValidLaser(options.laser), options.seed ^ 0x5bd1e995),
+      laser_on_(options.laser.rate_hz > 0) {}
 
 absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(const World* world, SimRobotOptions options,
                                                            onboard::hal::CanBusInterface* drives_bus) {
@@ -63,7 +72,7 @@ void SimRobot::Advance(double t_s, double left_radps, double right_radps) noexce
   body_.SetWheelVelocityCommand(left_radps, right_radps);
   body_.Step(*world_, t_s - t_s_);
   t_s_ = t_s;
-  if (t_s_ >= next_scan_s_) {
+  if (laser_on_ && t_s_ >= next_scan_s_) {
     laser_.ScanInto(*world_, body_.X_map_base(), t_s_, &scan_);
     scan_ready_ = true;
     next_scan_s_ += laser_.period_s();

@@ -32,7 +32,7 @@ struct SimRobotOptions {
   DiffDriveOptions body;
   canopen::DrivesConfig drives;  // axes named "left" and "right"
   SimDriveDynamics drive_dynamics;
-  LaserOptions laser;
+  LaserOptions laser;  // rate_hz <= 0: no laser here (it is simulated elsewhere)
   uint64_t seed = 1;
 };
 
@@ -69,6 +69,7 @@ class SimRobot {
   const World* world_;
   DiffDriveRobot body_;
   LaserSim laser_;
+  bool laser_on_;
   std::unique_ptr<SimDriveGroup> drives_;
   size_t left_ = 0, right_ = 1;
   double t_s_ = 0;

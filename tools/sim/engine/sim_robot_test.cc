@@ -4,6 +4,7 @@
 
 #include "onboard/app/drive_base.h"
 #include "onboard/app/robot_config.h"
+#include "onboard/app/sim_hardware.h"
 #include "onboard/hal/can/in_process_bus.h"
 #include "tools/sim/world/world_file.h"
 
@@ -24,12 +25,8 @@ class SimRobotTest : public ::testing::Test {
     master_side_ = bus_.CreateEndpoint({.name = "master"});
     ASSERT_TRUE(drives_side_->Configure().ok());
     ASSERT_TRUE(drives_side_->Activate().ok());
-    options_.start = world_->robot_start();
-    options_.body.wheel_radius_m = config->control.wheel_radius_m;
-    options_.body.track_width_m = config->control.track_width_m;
-    options_.body.body_radius_m = config->control.robot_radius_m;
-    options_.drives = config->drives;
-    options_.drive_dynamics = config->sim_drives;
+    options_ = onboard::app::SimRobotOptionsFromConfig(*config, *world_);
+    options_.laser.rate_hz = 10;  // this robot's laser is stepped here
     auto robot = SimRobot::Create(world_.get(), options_, drives_side_.get());
     ASSERT_TRUE(robot.ok()) << robot.status();
     robot_ = std::move(*robot);

@@ -14,6 +14,7 @@
 
 #include "onboard/app/drive_base.h"
 #include "onboard/app/robot_config.h"
+#include "onboard/app/sim_hardware.h"
 #include "onboard/hal/can/in_process_bus.h"
 #include "tools/sim/engine/sim_robot.h"
 #include "tools/sim/world/world_file.h"
@@ -35,13 +36,8 @@ void BM_SimStepCasFloorLaser(benchmark::State& state) {
     state.SkipWithError("bus");
     return;
   }
-  SimRobotOptions options;
-  options.start = world->robot_start();
-  options.body.wheel_radius_m = config->control.wheel_radius_m;
-  options.body.track_width_m = config->control.track_width_m;
-  options.body.body_radius_m = config->control.robot_radius_m;
-  options.drives = config->drives;
-  options.drive_dynamics = config->sim_drives;
+  SimRobotOptions options = onboard::app::SimRobotOptionsFromConfig(*config, *world);
+  options.laser.rate_hz = 10;  // this robot's laser is stepped here
   auto robot = SimRobot::Create(&*world, options, drives_side.get());
   onboard::app::DriveBase master(config->drives, master_side.get());
   if (!robot.ok() || !master.Configure().ok() || !master.Activate().ok()) {
