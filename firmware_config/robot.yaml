@@ -67,6 +67,15 @@ drives:
 # Dynamics of the simulated drives (sim backend with in_process, and avs-sim-drives).
 sim_drives: {max_acceleration_radps2: 20, quick_stop_deceleration_radps2: 40, tpdo_period_s: 0.01, boot_delay_s: 0.05}
 
+# Everything the robot publishes and receives, to MCAP (opens in Foxglove; replays
+# with --hardware replay:FILE). Written whether or not the server link is up.
+recorder:
+  enabled: true
+  directory: recordings          # relative to avs-onboard's working directory (--record-dir)
+  prefix: avs
+  max_file_mb: 256               # a new file once the current one passes this
+  flush_period_s: 1.0            # a crash loses at most this much
+
 laser:
   mount: [0.15, 0.0, 0.0]       # x, y, yaw in base_link
   height_m: 0.3

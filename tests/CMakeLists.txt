@@ -26,7 +26,7 @@ set_tests_properties(layering_check_rejects_onboard_linking_offboard PROPERTIES
 
 avs_cc_test(NAME robot_link_integration_test
   SRCS robot_link_integration_test.cc
-  DEPS avs::test_process avs::protos gRPC::grpc++
+  DEPS avs::test_process avs::protos avs::mcap gRPC::grpc++
   LABELS integration TIMEOUT 300)
 add_dependencies(robot_link_integration_test avs-server avs-onboard)
 

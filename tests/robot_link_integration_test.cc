@@ -7,9 +7,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "avs/v1/search.grpc.pb.h"
 #include "grpcpp/create_channel.h"
+#include "onboard/recorder/mcap/mcap_reader.h"
 #include "tests/support/process.h"
 
 namespace avs::testing {
@@ -31,7 +33,7 @@ class RobotLinkIntegrationTest : public ::testing::Test {
     StartServer();
     onboard_ = std::make_unique<Process>(
         std::vector<std::string>{BinPath("avs-onboard"), "--config", "firmware_config/robot.yaml", "--server",
-                                 address()},
+                                 address(), "--record-dir", dir_ + "/recording"},
         dir_, "onboard");
   }
   void TearDown() override {
@@ -154,6 +156,37 @@ TEST_F(RobotLinkIntegrationTest, ReconnectsWithinThreeSecondsOfAServerRestart) {
   RecordProperty("reconnect_s", std::to_string(seconds));
   // Telemetry flows on the new session.
   EXPECT_TRUE(WaitFor([&] { return Robot()->telemetry_received() >= 10; }, std::chrono::seconds(5)));
+}
+
+TEST_F(RobotLinkIntegrationTest, RecordsTelemetryCommandsAndAcksToMcap) {
+  ASSERT_TRUE(WaitConnected(std::chrono::seconds(15))) << onboard_->Stderr();
+  ASSERT_TRUE(WaitFor([&] { return Robot()->telemetry_received() >= 30; }, std::chrono::seconds(10)));
+  avs::v1::Command stop;
+  stop.mutable_stop();
+  grpc::Status status;
+  ASSERT_TRUE(Send(stop, &status).has_ack()) << status.error_message();
+  onboard_->Signal(SIGINT);
+  ASSERT_EQ(onboard_->Wait(std::chrono::seconds(10)), std::optional<int>(0)) << onboard_->Stderr();
+  EXPECT_THAT(onboard_->Stdout(), HasSubstr("recorded"));
+
+  std::map<std::string, int> per_topic;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_ + "/recording")) {
+    auto reader = onboard::recorder::mcap::McapReader::Open(entry.path().string());
+    ASSERT_TRUE(reader.ok()) << reader.status();
+    EXPECT_TRUE((*reader)->Verify().ok()) << entry.path();
+    ASSERT_TRUE((*reader)
+                    ->ForEachMessage([&](const onboard::recorder::mcap::MessageView& m) {
+                      ++per_topic[m.channel->topic];
+                      return absl::OkStatus();
+                    })
+                    .ok());
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+  EXPECT_GE(per_topic["/telemetry"], 30);
+  EXPECT_GE(per_topic["/commands"], 1);
+  EXPECT_GE(per_topic["/acks"], 1);
 }
 
 TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {

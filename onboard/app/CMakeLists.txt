@@ -1,7 +1,7 @@
 avs_cc_library(NAME robot_config
   SRCS robot_config.cc
   HDRS robot_config.h
-  DEPS avs::config avs::status avs::control avs::link avs::can avs::canopen avs::sim_drives)
+  DEPS avs::config avs::status avs::control avs::link avs::recorder avs::can avs::canopen avs::sim_drives)
 
 avs_cc_library(NAME drive_base
   SRCS drive_base.cc
@@ -16,6 +16,7 @@ avs_cc_library(NAME sim_hardware
 
 avs_cc_binary(NAME avs-onboard
   SRCS onboard_main.cc
-  DEPS avs::robot_config avs::sim_hardware avs::link avs::control avs::flags_parser avs::sha256 avs::sim_world)
+  DEPS avs::robot_config avs::sim_hardware avs::link avs::recorder avs::control avs::flags_parser avs::sha256
+       avs::sim_world)
 
 avs_cc_test(NAME robot_config_test SRCS robot_config_test.cc DEPS avs::robot_config)

@@ -47,6 +47,10 @@ int Run(int argc, char** argv) {
   flags.AddString("server", &server, "server address host:port, overrides link.server_address");
   flags.AddString("robot-id", &robot_id, "overrides robot_id");
   flags.AddString("world", &world, "sim backend: world file, overrides hardware.sim.world_file");
+  std::string record_dir;
+  bool record = true;
+  flags.AddString("record-dir", &record_dir, "directory for the MCAP recording, overrides recorder.directory");
+  flags.AddBool("record", &record, "record to MCAP (--no-record: don't, whatever recorder.enabled says)");
   int exit_code = 0;
   if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
   absl::StatusOr<app::RobotConfig> loaded = app::LoadRobotConfig(config_path);
@@ -58,6 +62,8 @@ int Run(int argc, char** argv) {
   if (!server.empty()) config.link.server_address = server;
   if (!robot_id.empty()) config.robot_id = robot_id;
   if (!world.empty()) config.sim.world_file = world;
+  if (!record_dir.empty()) config.recorder.directory = record_dir;
+  if (!record) config.record = false;
   if (config.backend != app::Backend::kSim) {
     std::cerr << "avs-onboard: " << config_path << ": hardware.backend '" << app::BackendName(config.backend)
               << "' is not available in this build yet; use 'sim'\n";
@@ -93,6 +99,17 @@ int Run(int argc, char** argv) {
   hello.set_software_version("avs-onboard 0.1.0");
   hello.set_hardware(app::BackendName(config.backend));
   link::RobotLinkClient link(config.link, hello, {}, &health, &commands, &done, &status);
+  std::unique_ptr<recorder::Recorder> recording;
+  if (config.record) {
+    absl::StatusOr<std::unique_ptr<recorder::Recorder>> created = recorder::Recorder::Create(config.recorder);
+    if (!created.ok()) {
+      std::cerr << "avs-onboard: " << config_path << ": recorder: " << created.status().message() << "\n";
+      return 2;
+    }
+    recording = std::move(*created);
+    recording->Start();
+    link.SetRecorder(recording.get());
+  }
 
   app::SimBase base(config, &*sim_world);
   timespec rt{}, mono{};
@@ -126,6 +143,13 @@ int Run(int argc, char** argv) {
   loop.Stop();
   laser.Deactivate();
   base.Deactivate();
+  if (recording != nullptr) {
+    const absl::Status closed = recording->Close();
+    const recorder::RecorderStats rs = recording->stats();
+    std::cout << "avs-onboard: recorded " << rs.recorded << " messages in " << rs.files << " file(s) under "
+              << config.recorder.directory << " (dropped " << rs.dropped_queue_full + rs.dropped_write_error << ")"
+              << (closed.ok() ? "" : ": " + std::string(closed.message())) << std::endl;
+  }
   std::cout << "avs-onboard: stopped (collisions: " << base.collisions() << ", link connects: "
             << link.stats().connects.load() << ")" << std::endl;
   return 0;

@@ -99,6 +99,13 @@ absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
   if (r.ok() && c->can.transport == hal::CanTransport::kInProcess && c->backend != Backend::kSim) {
     r.Error("can.transport", "in_process is only for the sim backend (the drives run inside avs-onboard)");
   }
+  r.Section("recorder", false, [&](common::ConfigReader& k) {
+    k.Optional("enabled", &c->record).Optional("directory", &c->recorder.directory).Optional("prefix", &c->recorder.prefix);
+    double max_mb = static_cast<double>(c->recorder.max_bytes) / (1 << 20);
+    k.Optional("max_file_mb", &max_mb, Range{1, 1 << 20}).Optional("flush_period_s", &c->recorder.flush_period_s, Range{0.01, 3600});
+    c->recorder.max_bytes = static_cast<uint64_t>(max_mb * (1 << 20));
+    if (k.ok() && c->record && c->recorder.directory.empty()) k.Error("directory", "needed when enabled");
+  });
   r.Section("laser", false, [&](common::ConfigReader& l) {
     l.Optional("mount", &c->laser_mount).Optional("height_m", &c->laser_height_m, Range{0.01, 3});
   });

@@ -12,6 +12,7 @@
 #include "onboard/drivers/canopen/drives_config.h"
 #include "onboard/hal/can/can_bus_config.h"
 #include "onboard/link/robot_link_client.h"
+#include "onboard/recorder/recorder.h"
 #include "tools/sim/drives/sim_cia402_drive.h"
 
 namespace avs::onboard::app {
@@ -46,6 +47,9 @@ struct RobotConfig {
   hal::CanBusConfig can;
   drivers::canopen::DrivesConfig drives;
   sim::SimDriveDynamics sim_drives;
+  // MCAP recording of everything the robot publishes and receives (`recorder:`).
+  bool record = true;
+  recorder::RecorderOptions recorder;  // directory relative to the working directory
   double laser_height_m = 0.3;
   // Laser mount in base_link.
   std::array<double, 3> laser_mount{0.15, 0.0, 0.0};

@@ -85,9 +85,15 @@ google::protobuf::Timestamp RobotLinkClient::RobotStamp(double loop_s) const {
   return stamp;
 }
 
+void RobotLinkClient::Record(std::string_view topic, const google::protobuf::Message& message) {
+  if (recorder_ != nullptr) recorder_->Record(topic, message, static_cast<uint64_t>(RealtimeNow() * 1e9));
+}
+
 void RobotLinkClient::Publish(avs::v1::Telemetry telemetry) {
   std::lock_guard<std::mutex> lock(mu_);
   telemetry.set_sequence(next_sequence_++);
+  // Recorded whether or not the link is up: nothing the robot sees is lost.
+  Record(recorder::kTelemetryTopic, telemetry);
   telemetry_.push_back(std::move(telemetry));
   while (telemetry_.size() > config_.telemetry_buffer) {
     telemetry_.pop_front();
@@ -138,6 +144,7 @@ void RobotLinkClient::DrainLoop(std::deque<avs::v1::ConnectRequest>* out) {
     result->mutable_final_pose_odom()->set_x(done.pose_odom.x);
     result->mutable_final_pose_odom()->set_y(done.pose_odom.y);
     result->mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
+    Record(recorder::kResultTopic, *result);
     out->push_back(std::move(m));
   }
 }
@@ -204,6 +211,7 @@ void RobotLinkClient::HandleServerMessage(const avs::v1::ConnectResponse& messag
   switch (message.message_case()) {
     case avs::v1::ConnectResponse::kCommand: {
       const avs::v1::Command& command = message.command();
+      Record(recorder::kCommandTopic, command);
       control::ControlCommand converted;
       avs::v1::AckStatus status = Validate(command, &converted);
       if (status == avs::v1::ACK_STATUS_ACCEPTED && !to_loop_->TryPush(converted)) {
@@ -221,10 +229,12 @@ void RobotLinkClient::HandleServerMessage(const avs::v1::ConnectResponse& messag
       *ack.mutable_command_ack()->mutable_header()->mutable_stamp() = RobotStamp(ControlLoop::Now());
       ack.mutable_command_ack()->set_command_id(command.id());
       ack.mutable_command_ack()->set_status(status);
+      Record(recorder::kAckTopic, ack.command_ack());
       out->push_back(std::move(ack));
       break;
     }
     case avs::v1::ConnectResponse::kMapToOdom:
+      Record(recorder::kMapToOdomTopic, message.map_to_odom());
       map_to_odom_ = {message.map_to_odom().pose().x(), message.map_to_odom().pose().y(),
                       message.map_to_odom().pose().yaw()};
       break;

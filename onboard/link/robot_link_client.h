@@ -25,6 +25,7 @@
 #include "onboard/common/spsc_queue.h"
 #include "onboard/control/control_loop.h"
 #include "onboard/control/control_types.h"
+#include "onboard/recorder/recorder.h"
 
 namespace avs::onboard::link {
 
@@ -76,6 +77,10 @@ class RobotLinkClient {
   // number is assigned here.
   void Publish(avs::v1::Telemetry telemetry);
 
+  // Everything published, received and acknowledged also goes to `recorder`
+  // (may be null). Call before Start(); the recorder must outlive the client.
+  void SetRecorder(recorder::Recorder* recorder) { recorder_ = recorder; }
+
   bool connected() const { return connected_.load(); }
   const LinkStats& stats() const { return stats_; }
   std::string session_id() const;
@@ -88,6 +93,7 @@ class RobotLinkClient {
   avs::v1::AckStatus Validate(const avs::v1::Command& command, control::ControlCommand* converted);
   void DrainLoop(std::deque<avs::v1::ConnectRequest>* out);
   google::protobuf::Timestamp RobotStamp(double loop_s) const;
+  void Record(std::string_view topic, const google::protobuf::Message& message);
 
   const LinkConfig config_;
   const avs::v1::Hello hello_;
@@ -99,6 +105,7 @@ class RobotLinkClient {
 
   // Robot clock (CLOCK_REALTIME) minus loop clock (CLOCK_MONOTONIC), seconds.
   const double realtime_offset_s_;
+  recorder::Recorder* recorder_ = nullptr;
   LinkStats stats_;
   std::atomic<bool> running_{false};
   std::atomic<bool> connected_{false};

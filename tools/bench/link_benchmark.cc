@@ -206,7 +206,7 @@ void BM_OnboardCpu(benchmark::State& state) {
     const std::string address = "127.0.0.1:" + std::to_string(testing::FreePort());
     testing::Process server({testing::BinPath("avs-server"), "--listen", address}, dir, "server");
     testing::Process onboard({testing::BinPath("avs-onboard"), "--config", "firmware_config/robot.yaml", "--server",
-                              address},
+                              address, "--record-dir", dir + "/recording"},
                              dir, "onboard");
     std::this_thread::sleep_for(std::chrono::seconds(2));  // start-up and connection
     if (!onboard.Running() || !server.Running()) {
