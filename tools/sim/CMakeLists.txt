@@ -1,3 +1,4 @@
 # tools/sim: see the module README or header comments.
 add_subdirectory(world)
 add_subdirectory(drives)
+add_subdirectory(worldgen)
