@@ -25,7 +25,8 @@ control:
   rate_hz: 100
   telemetry_rate_hz: 20
   realtime_priority: 50         # SCHED_FIFO where permitted (0: don't ask)
-  link_timeout_s: 0.25          # server silent this long -> zero velocity
+  link_timeout_s: 0.25          # server silent this long -> zero velocity (the path pauses)
+  link_abort_s: 2.0             # ... this long -> the path is aborted
   laser_timeout_s: 0.5          # laser older than this -> stop
   lookahead_m: 0.5
   goal_tolerance_m: 0.15

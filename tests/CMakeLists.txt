@@ -41,3 +41,9 @@ avs_cc_test(NAME base_on_can_test
 avs_cc_test(NAME rt_noalloc_test
   SRCS rt_noalloc_test.cc
   DEPS avs::drive_base avs::robot_config avs::control avs::sim_drives avs::can avs::spsc_queue)
+
+avs_cc_test(NAME replay_integration_test
+  SRCS replay_integration_test.cc
+  DEPS avs::test_process avs::replay_hardware avs::protos gRPC::grpc++
+  LABELS integration TIMEOUT 300)
+add_dependencies(replay_integration_test avs-server avs-onboard)

@@ -73,8 +73,7 @@ class BaseOnCanTest : public ::testing::Test {
     while (status_.TryPop(&s)) last_status_ = s;
   }
 
-  // Brings the drives up (a command before that is aborted: no wheel feedback
-  // yet counts as a base fault), then sends a path 20 m ahead.
+  // Brings the drives up, then sends a path 20 m ahead.
   void DriveForward() {
     for (int i = 0; i < 100 && !base_->drives().status().all_enabled; ++i) Cycle(true);
     ASSERT_TRUE(base_->drives().status().all_enabled);

@@ -16,7 +16,13 @@ avs_cc_library(NAME sim_hardware
 
 avs_cc_binary(NAME avs-onboard
   SRCS onboard_main.cc
-  DEPS avs::robot_config avs::sim_hardware avs::link avs::recorder avs::control avs::flags_parser avs::sha256
+  DEPS avs::robot_config avs::sim_hardware avs::replay_hardware avs::link avs::recorder avs::control avs::flags_parser avs::sha256
        avs::sim_world)
 
 avs_cc_test(NAME robot_config_test SRCS robot_config_test.cc DEPS avs::robot_config)
+
+avs_cc_library(NAME replay_hardware
+  SRCS replay_hardware.cc
+  HDRS replay_hardware.h
+  DEPS avs::control avs::recorder avs::mcap avs::protos avs::spsc_queue absl::strings)
+avs_cc_test(NAME replay_hardware_test SRCS replay_hardware_test.cc DEPS avs::replay_hardware avs::control)

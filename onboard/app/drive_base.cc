@@ -3,7 +3,6 @@
 #include <array>
 
 #include "onboard/common/status_macros.h"
-#include "onboard/control/control_loop.h"
 
 namespace avs::onboard::app {
 
@@ -25,8 +24,10 @@ absl::Status DriveBase::Configure() {
 
 absl::Status DriveBase::Activate() {
   AVS_RETURN_IF_ERROR(bus_->Activate());
-  AVS_RETURN_IF_ERROR(drives_.Activate(ToNs(control::ControlLoop::Now())));
-  drives_.Enable();
+  // Supervision (heartbeat and boot timeouts) starts with the first control
+  // cycle, not here: the loop thread's start-up (mlockall faults in every page)
+  // must not count as drive silence.
+  start_pending_ = true;
   active_ = true;
   return absl::OkStatus();
 }
@@ -39,6 +40,15 @@ void DriveBase::Deactivate() {
 }
 
 control::IoResult DriveBase::Read(double now_s, double, control::WheelFeedback* out) noexcept {
+  if (start_pending_) {
+    start_pending_ = false;
+    start_failed_ = !drives_.Activate(ToNs(now_s)).ok();
+    drives_.Enable();
+  }
+  if (start_failed_) {
+    out->fault = true;
+    return control::IoResult::kError;
+  }
   const DriveIoResult r = drives_.Read(ToNs(now_s));
   const drivers::canopen::DriveSystemStatus& s = drives_.status();
   const auto& left = drives_.axis_status(left_);

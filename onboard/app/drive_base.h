@@ -12,8 +12,9 @@
 // when a drive's heartbeat timed out; the last EMCY error code.
 //
 // Lifecycle: Configure() configures the bus and the drive system; Activate()
-// activates the bus and starts supervision on the loop clock; Read/Write are
-// RT-safe (noexcept, no allocation); Deactivate() sends a final quick stop.
+// activates the bus; supervision (boot and heartbeat timeouts) starts at the
+// first Read(), on the loop's clock; Read/Write are RT-safe (noexcept, no
+// allocation); Deactivate() sends a final quick stop.
 #pragma once
 
 #include <chrono>
@@ -51,6 +52,8 @@ class DriveBase : public control::BaseInterface {
   drivers::canopen::DriveSystem drives_;
   size_t left_ = 0, right_ = 1;
   bool active_ = false;
+  bool start_pending_ = false;  // supervision starts at the first Read()
+  bool start_failed_ = false;
 };
 
 }  // namespace avs::onboard::app

@@ -70,13 +70,18 @@ absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
         .Optional("telemetry_rate_hz", &k.telemetry_rate_hz, Range{1, 100})
         .Optional("realtime_priority", &k.realtime_priority, Range{0, 99})
         .Optional("link_timeout_s", &k.link_timeout_s, Range{0.02, 10})
+        .Optional("link_abort_s", &k.link_abort_s, Range{0.02, 600})
         .Optional("laser_timeout_s", &k.laser_timeout_s, Range{0.05, 10})
+        .Optional("laser_startup_grace_s", &k.laser_startup_grace_s, Range{0, 600})
         .Optional("lookahead_m", &k.lookahead_m, Range{0.05, 5})
         .Optional("goal_tolerance_m", &k.goal_tolerance_m, Range{0.01, 2})
         .Optional("yaw_tolerance_rad", &k.yaw_tolerance_rad, Range{0.001, 1})
         .Optional("heading_gain", &k.heading_gain, Range{0.01, 20})
         .Optional("blocked_timeout_s", &k.blocked_timeout_s, Range{0.1, 600});
   });
+  if (r.ok() && c->control.link_abort_s < c->control.link_timeout_s) {
+    r.Error("control", "link_abort_s must be >= link_timeout_s");
+  }
   r.Section("base", true, [&](common::ConfigReader& b) {
     control::ControlConfig& k = c->control;
     b.Required("wheel_radius_m", &k.wheel_radius_m, Range{0.01, 1})

@@ -245,7 +245,8 @@ void ControlLoop::Step(double now_s) noexcept {
   const double period = 1.0 / config_.rate_hz;
   ++cycles_;
   // 1. Read.
-  const bool base_ok = base_->Read(now_s, period, &feedback_) == IoResult::kOk;
+  const IoResult base_io = base_->Read(now_s, period, &feedback_);
+  const bool base_ok = base_io == IoResult::kOk;
   if (base_ok) Odometry(feedback_);
   const bool scan_fresh = laser_ != nullptr && laser_->Read(now_s, &scan_) == IoResult::kOk;
   if (scan_fresh) scan_received_s_ = now_s;
@@ -282,17 +283,33 @@ void ControlLoop::Step(double now_s) noexcept {
   // 5. Watchdogs.
   const bool link_timeout = now_s - link_->last_server_message_s.load(std::memory_order_relaxed) > config_.link_timeout_s;
   const bool laser_stale = laser_ != nullptr && now_s - scan_received_s_ > config_.laser_timeout_s;
+  // Before the first scan (the laser is still starting) the robot holds still
+  // but keeps its command; a laser that never delivers ends it after a grace.
+  if (first_cycle_s_ < 0) first_cycle_s_ = now_s;
+  const bool laser_starting = laser_ != nullptr && scan_received_s_ < -1e8 &&
+                              now_s - first_cycle_s_ < config_.laser_startup_grace_s;
   const bool heartbeat_lost = feedback_.heartbeat_lost;
-  const bool fault = feedback_.fault || !base_ok;
+  const bool fault = feedback_.fault || base_io == IoResult::kError;
   const bool quick_stop = heartbeat_lost || fault;
+  // A short link outage only pauses the path (the server's session resumes);
+  // a long one, a stale laser or a drive fault ends it.
+  const bool link_lost =
+      now_s - link_->last_server_message_s.load(std::memory_order_relaxed) > config_.link_abort_s;
   if (link_timeout || laser_stale || quick_stop) {
     v = 0;
     w = 0;
-    if (have_active_ && active_.kind == CommandKind::kFollowPath) Finish(CommandOutcome::kAbortedSafety, now_s);
+    if (have_active_ && active_.kind == CommandKind::kFollowPath &&
+        (link_lost || (laser_stale && !laser_starting) || quick_stop)) {
+      Finish(CommandOutcome::kAbortedSafety, now_s);
+    }
   }
+  // Drives still coming up (no feedback yet, or not yet enabled): hold still,
+  // and keep the command for when they are (a drive that never comes up
+  // reports a boot or enable timeout fault, which aborts it above).
+  const bool base_not_ready = !base_ok || !feedback_.enabled;
 
   // 6. Acceleration limits (never delay a safety stop), then write.
-  if (link_timeout || laser_stale || quick_stop) {
+  if (link_timeout || laser_stale || quick_stop || base_not_ready) {
     v_cmd_ = 0;
     w_cmd_ = 0;
   } else {

@@ -9,7 +9,8 @@
 //  - the robot never drives towards a laser return closer than the safety margin:
 //    it steers around obstacles on arcs near its path (curvature-velocity method)
 //    and on the arc it drives, never faster than it can stop before the margin;
-//  - server link silent beyond `link_timeout_s` → zero velocity in the same cycle;
+//  - server link silent beyond `link_timeout_s` → zero velocity in the same cycle
+//    (the path resumes if the link returns within `link_abort_s`, else it aborts);
 //  - laser older than `laser_timeout_s` → stop;
 //  - drive heartbeat lost or drive fault → quick stop of every axis.
 #pragma once
@@ -41,8 +42,10 @@ struct ControlConfig {
   double max_angular_accel_radps2 = 3.0;
   // Safety.
   double safety_margin_m = 0.15;
-  double link_timeout_s = 0.25;
+  double link_timeout_s = 0.25;  // server silent this long → zero velocity (the path pauses)
+  double link_abort_s = 2.0;     // ... this long → the active path is aborted
   double laser_timeout_s = 0.5;
+  double laser_startup_grace_s = 5.0;  // no scan yet: hold commands this long before aborting them
   // Path following (pure pursuit).
   double lookahead_m = 0.5;
   double goal_tolerance_m = 0.15;
@@ -115,6 +118,7 @@ class ControlLoop {
   std::array<Point, LaserFrame::kMaxRays> points_{};  // the same in base_link at this cycle's pose
   int point_count_ = 0;
   double scan_received_s_ = -1e9;
+  double first_cycle_s_ = -1;
   bool have_wheels_ = false;
   double last_left_rad_ = 0, last_right_rad_ = 0;
   Pose2 pose_{};

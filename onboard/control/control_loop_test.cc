@@ -109,8 +109,24 @@ TEST(ControlLoopTest, LinkSilenceZeroesVelocityInTheSameCycle) {
   ASSERT_TRUE(stopped);
   EXPECT_LE(rig.t - silent_from, rig.config.link_timeout_s + period + 1e-9);
   CommandDone done;
+  EXPECT_FALSE(rig.done.TryPop(&done)) << "a short outage pauses the path";
+  rig.Run(rig.config.link_abort_s, /*link_alive=*/false);
   ASSERT_TRUE(rig.done.TryPop(&done));
   EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+}
+
+TEST(ControlLoopTest, APathResumesAfterAShortLinkOutage) {
+  Rig rig;
+  rig.FollowTo(3.0, 0.0);
+  rig.Run(1.0);
+  rig.Run(0.6, /*link_alive=*/false);
+  const double paused_at = rig.loop->pose_odom().x;
+  EXPECT_NEAR(rig.ForwardSpeed(), 0.0, 1e-12);
+  rig.Run(10.0);
+  CommandDone done;
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kSucceeded);
+  EXPECT_GT(rig.loop->pose_odom().x, paused_at + 1.0);
 }
 
 TEST(ControlLoopTest, StaleLaserStops) {
@@ -121,6 +137,41 @@ TEST(ControlLoopTest, StaleLaserStops) {
   rig.laser.publishing = false;
   rig.Run(rig.config.laser_timeout_s + 0.05);
   EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+}
+
+TEST(ControlLoopTest, ACommandWaitsForTheFirstLaserScan) {
+  Rig rig;
+  rig.laser.publishing = false;  // the laser is still starting
+  rig.FollowTo(1.0, 0.0);
+  rig.Run(1.0);
+  EXPECT_NEAR(rig.ForwardSpeed(), 0.0, 1e-12);
+  CommandDone done;
+  EXPECT_FALSE(rig.done.TryPop(&done)) << "held, not aborted";
+  rig.laser.publishing = true;
+  rig.Run(5.0);
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kSucceeded);
+  // Once it has delivered, a laser that goes quiet stops and aborts at once.
+  rig.FollowTo(3.0, 0.0, 2);
+  rig.Run(0.5);
+  rig.laser.publishing = false;
+  rig.Run(1.0);
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+}
+
+TEST(ControlLoopTest, ACommandWaitsForTheDrivesToComeUp) {
+  Rig rig;
+  rig.base.booting = true;
+  rig.FollowTo(1.0, 0.0);
+  rig.Run(1.0);
+  EXPECT_NEAR(rig.ForwardSpeed(), 0.0, 1e-12);
+  CommandDone done;
+  EXPECT_FALSE(rig.done.TryPop(&done)) << "held, not aborted";
+  rig.base.booting = false;
+  rig.Run(5.0);
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kSucceeded);
 }
 
 TEST(ControlLoopTest, DriveFaultQuickStops) {

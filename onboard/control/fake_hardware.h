@@ -17,6 +17,7 @@ class FakeBase : public BaseInterface {
   absl::Status Configure() override { return absl::OkStatus(); }
   absl::Status Activate() override { return absl::OkStatus(); }
   IoResult Read(double, double period_s, WheelFeedback* out) noexcept override {
+    if (booting) return IoResult::kNoData;  // drives not heard from yet
     feedback.left_rad += commanded_left * period_s;
     feedback.right_rad += commanded_right * period_s;
     feedback.left_radps = commanded_left;
@@ -37,6 +38,7 @@ class FakeBase : public BaseInterface {
   WheelFeedback feedback;
   double commanded_left = 0, commanded_right = 0;
   bool quick_stop = false;
+  bool booting = false;
   int writes = 0;
 };
 

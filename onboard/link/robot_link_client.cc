@@ -161,6 +161,10 @@ avs::v1::AckStatus RobotLinkClient::Validate(const avs::v1::Command& command, co
   }
   *c = control::ControlCommand{};
   c->id = command.id();
+  if (!capabilities_.base &&
+      (command.action_case() == avs::v1::Command::kStop || command.action_case() == avs::v1::Command::kFollowPath)) {
+    return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
+  }
   switch (command.action_case()) {
     case avs::v1::Command::kStop:
       c->kind = CommandKind::kStop;

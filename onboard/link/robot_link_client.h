@@ -57,6 +57,7 @@ struct LinkStats {
 
 // Actions this robot can execute; others are acknowledged UNSUPPORTED.
 struct LinkCapabilities {
+  bool base = true;  // Stop and FollowPath (false: a replayed robot cannot move)
   bool pan_tilt = false;
   bool detector = false;
 };
