@@ -1,2 +1,4 @@
+add_subdirectory(knowledge)
+add_subdirectory(semantics)
 add_subdirectory(service)
 add_subdirectory(app)

@@ -32,7 +32,7 @@ add_dependencies(robot_link_integration_test avs-server avs-onboard)
 
 avs_cc_test(NAME shipped_configs_test
   SRCS shipped_configs_test.cc
-  DEPS avs::robot_config avs::server_config avs::sim_world)
+  DEPS avs::robot_config avs::server_config avs::sim_world avs::knowledge)
 
 avs_cc_test(NAME base_on_can_test
   SRCS base_on_can_test.cc

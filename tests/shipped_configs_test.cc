@@ -10,6 +10,7 @@
 #include <string>
 
 #include "offboard/app/server_config.h"
+#include "offboard/knowledge/knowledge.h"
 #include "onboard/app/robot_config.h"
 #include "tools/sim/world/world_file.h"
 
@@ -21,6 +22,23 @@ namespace fs = std::filesystem;
 // The loader for a repo-relative path, or nullptr if the file is no config of ours.
 std::function<absl::Status(const std::string&)> LoaderFor(const std::string& path, bool* ours) {
   *ours = true;
+  if (path == "firmware_config/models/models.yaml") {
+    // Written by avs-modelgen; the model-images test regenerates it and the images
+    // and requires them byte-for-byte equal to what is committed.
+    *ours = false;
+    return nullptr;
+  }
+  if (path == "offboard/knowledge/commonsense.yaml") {
+    return [](const std::string& p) { return offboard::knowledge::LoadKnowledge(p).status(); };
+  }
+  if (path == "offboard/knowledge/learned.yaml") {
+    return [](const std::string& p) {
+      return offboard::knowledge::LoadKnowledge(offboard::knowledge::kDefaultCommonsensePath, p).status();
+    };
+  }
+  if (path.rfind("offboard/knowledge/training_floors/", 0) == 0) {  // annotated floor plans, world schema
+    return [](const std::string& p) { return sim::LoadWorld(p).status(); };
+  }
   if (path.rfind("firmware_config/", 0) == 0) {
     return [](const std::string& p) { return onboard::app::LoadRobotConfig(p).status(); };
   }

@@ -2,3 +2,4 @@
 add_subdirectory(world)
 add_subdirectory(drives)
 add_subdirectory(worldgen)
+add_subdirectory(render)
