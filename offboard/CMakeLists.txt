@@ -1,4 +1,5 @@
 add_subdirectory(knowledge)
 add_subdirectory(semantics)
+add_subdirectory(planner)
 add_subdirectory(service)
 add_subdirectory(app)

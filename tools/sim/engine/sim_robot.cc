@@ -1,5 +1,6 @@
 #include "tools/sim/engine/sim_robot.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
@@ -50,6 +51,16 @@ absl::StatusOr<std::unique_ptr<SimRobot>> SimRobot::Create(const World* world, S
   if (drives_bus != nullptr) {
     AVS_ASSIGN_OR_RETURN(robot->drives_, SimDriveGroup::Create(options.drives, options.drive_dynamics, drives_bus));
   }
+  if (options.cameras) {
+    if (!(options.rgb_rate_hz > 0)) return absl::InvalidArgumentError("rgb_rate_hz must be > 0");
+    AVS_ASSIGN_OR_RETURN(render::Renderer renderer, render::Renderer::Create(*world));
+    robot->renderer_ = std::make_unique<render::Renderer>(std::move(renderer));
+    AVS_ASSIGN_OR_RETURN(render::DepthCamera depth, render::DepthCamera::Create(options.depth, options.seed ^ 0xd3));
+    robot->depth_camera_ = std::make_unique<render::DepthCamera>(std::move(depth));
+    AVS_ASSIGN_OR_RETURN(render::RgbCamera rgb, render::RgbCamera::Create(options.rgb));
+    robot->rgb_camera_ = std::make_unique<render::RgbCamera>(std::move(rgb));
+    robot->rgb_period_s_ = 1.0 / options.rgb_rate_hz;
+  }
   return robot;
 }
 
@@ -72,12 +83,45 @@ void SimRobot::Advance(double t_s, double left_radps, double right_radps) noexce
   body_.SetWheelVelocityCommand(left_radps, right_radps);
   body_.Step(*world_, t_s - t_s_);
   t_s_ = t_s;
+  if (depth_camera_ != nullptr && t_s_ >= next_depth_s_) {
+    next_depth_s_ = std::max(next_depth_s_ + depth_camera_->period_s(), t_s_);
+    absl::StatusOr<render::Rigid3> pose = depth_camera_->PoseOnBase(body_.X_map_base());
+    if (pose.ok() && depth_camera_->CapturePoints(*renderer_, *world_, *pose, &depth_points_).ok()) {
+      depth_ready_ = true;
+    } else {
+      ++camera_errors_;
+    }
+  }
+  if (rgb_camera_ != nullptr && t_s_ >= next_rgb_s_) {
+    next_rgb_s_ = std::max(next_rgb_s_ + rgb_period_s_, t_s_);
+    if (rgb_camera_->Capture(*renderer_, *world_, body_.X_map_base(), pan_rad_, tilt_rad_, &rgb_).ok()) {
+      rgb_ready_ = true;
+    } else {
+      ++camera_errors_;
+    }
+  }
   if (laser_on_ && t_s_ >= next_scan_s_) {
     laser_.ScanInto(*world_, body_.X_map_base(), t_s_, &scan_);
     scan_ready_ = true;
     next_scan_s_ += laser_.period_s();
     if (next_scan_s_ <= t_s_) next_scan_s_ = t_s_ + laser_.period_s();
   }
+}
+
+absl::Status SimRobot::SetPanTilt(double pan_rad, double tilt_rad) {
+  if (rgb_camera_ == nullptr) return absl::FailedPreconditionError("this simulated robot has no cameras");
+  // Validates the angles against the unit's limits.
+  AVS_RETURN_IF_ERROR(rgb_camera_->At(body_.X_map_base(), pan_rad, tilt_rad).status());
+  pan_rad_ = pan_rad;
+  tilt_rad_ = tilt_rad;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<render::PinholeCamera> SimRobot::CaptureRgb(cv::Mat* bgr) {
+  if (rgb_camera_ == nullptr) return absl::FailedPreconditionError("this simulated robot has no cameras");
+  AVS_ASSIGN_OR_RETURN(render::PinholeCamera camera, rgb_camera_->At(body_.X_map_base(), pan_rad_, tilt_rad_));
+  AVS_RETURN_IF_ERROR(rgb_camera_->Capture(*renderer_, *world_, body_.X_map_base(), pan_rad_, tilt_rad_, bgr));
+  return camera;
 }
 
 }  // namespace avs::sim

@@ -12,7 +12,7 @@
 // moves the body with wheel speeds reported by them.
 //
 // Invariants: no clock, no threads; StepTo does not allocate once the first
-// scan has sized the buffer. Deterministic for a seed.
+// scan and frames have sized their buffers. Deterministic for a seed.
 #pragma once
 
 #include <memory>
@@ -20,7 +20,11 @@
 #include "absl/status/statusor.h"
 #include "onboard/drivers/canopen/drives_config.h"
 #include "onboard/hal/can/can_bus_interface.h"
+#include "opencv2/core.hpp"
 #include "tools/sim/drives/sim_drive_group.h"
+#include "tools/sim/render/depth_camera.h"
+#include "tools/sim/render/renderer.h"
+#include "tools/sim/render/rgb_camera.h"
 #include "tools/sim/world/diff_drive.h"
 #include "tools/sim/world/laser.h"
 #include "tools/sim/world/world.h"
@@ -33,6 +37,14 @@ struct SimRobotOptions {
   canopen::DrivesConfig drives;  // axes named "left" and "right"
   SimDriveDynamics drive_dynamics;
   LaserOptions laser;  // rate_hz <= 0: no laser here (it is simulated elsewhere)
+  // Cameras (DESIGN.md §6): the depth camera on its fixed mount at its rate,
+  // and the RGB camera on the pan-tilt unit at rgb_rate_hz (the robot's low-rate
+  // image stream; PROCESSVIEW captures on demand with CaptureRgb). Off unless
+  // `cameras` (they need the renderer: about 76 ms to build for cas_floor).
+  bool cameras = false;
+  double rgb_rate_hz = 1.0;
+  render::DepthCameraOptions depth;
+  render::RgbCameraOptions rgb;
   uint64_t seed = 1;
 };
 
@@ -55,6 +67,23 @@ class SimRobot {
     return scan_;
   }
 
+  // Camera outputs (with `cameras`): the newest frame and whether one was
+  // taken since the last Take.
+  bool depth_ready() const { return depth_ready_; }
+  const render::DepthPoints& TakeDepth() {
+    depth_ready_ = false;
+    return depth_points_;
+  }
+  bool rgb_ready() const { return rgb_ready_; }
+  const cv::Mat& TakeRgb() {
+    rgb_ready_ = false;
+    return rgb_;
+  }
+  // The pan-tilt unit: the RGB camera looks this way from now on.
+  absl::Status SetPanTilt(double pan_rad, double tilt_rad);
+  // One RGB image now (for PROCESSVIEW), and the camera it was taken with.
+  absl::StatusOr<render::PinholeCamera> CaptureRgb(cv::Mat* bgr);
+
   double time_s() const { return t_s_; }
   const Pose2& X_map_base() const { return body_.X_map_base(); }
   const DiffDriveRobot& body() const { return body_; }
@@ -76,6 +105,18 @@ class SimRobot {
   double next_scan_s_ = 0;
   LaserScan scan_;
   bool scan_ready_ = false;
+  // Cameras.
+  std::unique_ptr<render::Renderer> renderer_;
+  std::unique_ptr<render::DepthCamera> depth_camera_;
+  std::unique_ptr<render::RgbCamera> rgb_camera_;
+  double rgb_period_s_ = 0;
+  double next_depth_s_ = 0, next_rgb_s_ = 0;
+  double pan_rad_ = 0, tilt_rad_ = 0;
+  render::DepthPoints depth_points_;
+  bool depth_ready_ = false;
+  cv::Mat rgb_;
+  bool rgb_ready_ = false;
+  uint64_t camera_errors_ = 0;
 };
 
 }  // namespace avs::sim

@@ -86,6 +86,40 @@ TEST_F(SimRobotTest, DrivingIntoAWallIsACollisionAndStopsTheBody) {
   EXPECT_NEAR(robot_->X_map_base().p.y, stuck.p.y, 0.02);
 }
 
+TEST(SimRobotCamerasTest, DepthAndRgbAtTheirRatesAndThePanTiltUnitChecksItsLimits) {
+  auto world = LoadWorld("tools/sim/worlds/three_rooms.yaml");
+  auto config = onboard::app::LoadRobotConfig("firmware_config/robot.yaml");
+  ASSERT_TRUE(world.ok() && config.ok());
+  SimRobotOptions o = onboard::app::SimRobotOptionsFromConfig(*config, *world);
+  o.cameras = true;
+  auto robot = SimRobot::Create(&*world, o, nullptr);
+  ASSERT_TRUE(robot.ok()) << robot.status();
+  int depth = 0, rgb = 0;
+  size_t points = 0;
+  for (int i = 1; i <= 300; ++i) {  // 3 s at 100 Hz
+    (*robot)->StepTo(i * 0.01, 0, 0);
+    if ((*robot)->depth_ready()) {
+      ++depth;
+      points = std::max(points, (*robot)->TakeDepth().size());
+    }
+    if ((*robot)->rgb_ready()) {
+      const cv::Mat& image = (*robot)->TakeRgb();
+      EXPECT_EQ(image.cols, 640);
+      EXPECT_EQ(image.rows, 480);
+      ++rgb;
+    }
+  }
+  EXPECT_NEAR(depth, 30, 1);
+  EXPECT_NEAR(rgb, 3, 1);
+  EXPECT_GT(points, 100u) << "the depth camera sees the corridor";
+  EXPECT_TRUE((*robot)->SetPanTilt(0.5, 0.2).ok());
+  EXPECT_FALSE((*robot)->SetPanTilt(0.0, -1.5).ok()) << "beyond the tilt limit";
+  cv::Mat image;
+  auto camera = (*robot)->CaptureRgb(&image);
+  ASSERT_TRUE(camera.ok()) << camera.status();
+  EXPECT_FALSE(image.empty());
+}
+
 TEST(SimRobotCreateTest, RejectsBadStartsAndAxisNames) {
   auto world = LoadWorld("tools/sim/worlds/three_rooms.yaml");
   ASSERT_TRUE(world.ok());

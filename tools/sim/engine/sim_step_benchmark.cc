@@ -3,9 +3,11 @@
 // commanded over the in-process CAN bus by the onboard DriveBase (the CiA 402
 // master), 100 Hz steps of simulated time, the laser at 10 Hz.
 //
-// Counter sim_laser_realtime_factor: simulated seconds per wall second with the
-// body, the drives, the CAN master and the laser. The cameras (depth 10 Hz, RGB)
-// are not in this figure; `sim_realtime_factor` is reported once they are.
+// Counters: simulated seconds per wall second with the body, the drives, the
+// CAN master and the laser (sim_laser_realtime_factor), and with all sensors —
+// the depth camera at 10 Hz (80 × 60 points) and the 640 × 480 RGB camera at
+// its 1 Hz stream rate on top (sim_realtime_factor). Building the renderer's
+// scene (once per world) is outside the timed loop.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -22,7 +24,9 @@
 namespace avs::sim {
 namespace {
 
-void BM_SimStepCasFloorLaser(benchmark::State& state) {
+// state.range(0): 0 = laser only, 1 = all sensors (laser 10 Hz, depth 10 Hz, RGB 1 Hz).
+void BM_SimStepCasFloor(benchmark::State& state) {
+  const bool cameras = state.range(0) == 1;
   auto config = onboard::app::LoadRobotConfig("firmware_config/robot.yaml");
   auto world = LoadWorld("tools/sim/worlds/cas_floor.yaml");
   if (!config.ok() || !world.ok()) {
@@ -38,6 +42,7 @@ void BM_SimStepCasFloorLaser(benchmark::State& state) {
   }
   SimRobotOptions options = onboard::app::SimRobotOptionsFromConfig(*config, *world);
   options.laser.rate_hz = 10;  // this robot's laser is stepped here
+  options.cameras = cameras;
   auto robot = SimRobot::Create(&*world, options, drives_side.get());
   onboard::app::DriveBase master(config->drives, master_side.get());
   if (!robot.ok() || !master.Configure().ok() || !master.Activate().ok()) {
@@ -57,6 +62,8 @@ void BM_SimStepCasFloorLaser(benchmark::State& state) {
       (*robot)->StepTo(t);
       onboard::control::WheelFeedback feedback;
       master.Read(t0 + t, 0.01, &feedback);
+      if ((*robot)->depth_ready()) benchmark::DoNotOptimize((*robot)->TakeDepth().size());
+      if ((*robot)->rgb_ready()) benchmark::DoNotOptimize((*robot)->TakeRgb().data);
       if ((*robot)->scan_ready()) {
         const LaserScan& scan = (*robot)->TakeScan();
         ++scans;
@@ -69,11 +76,11 @@ void BM_SimStepCasFloorLaser(benchmark::State& state) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  state.counters["sim_laser_realtime_factor"] = t / wall;
+  state.counters[cameras ? "sim_realtime_factor" : "sim_laser_realtime_factor"] = t / wall;
   state.counters["scans"] = static_cast<double>(scans);
   state.counters["collisions"] = (*robot)->collisions();
 }
-BENCHMARK(BM_SimStepCasFloorLaser)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimStepCasFloor)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace avs::sim
