@@ -1,5 +1,6 @@
 add_subdirectory(knowledge)
 add_subdirectory(semantics)
 add_subdirectory(planner)
+add_subdirectory(views)
 add_subdirectory(service)
 add_subdirectory(app)

@@ -1,5 +1,6 @@
 #include "onboard/common/flags.h"
 
+#include <cctype>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -96,7 +97,10 @@ bool FlagParser::Parse(const std::vector<std::string>& args, int* exit_code) {
         only_positional = true;
         continue;
       }
-      if (!only_positional && arg.size() > 1 && arg[0] == '-') {
+      // A negative number ("-2.5") is a positional argument, not a flag.
+      const bool negative_number = arg.size() > 1 && arg[0] == '-' && (std::isdigit(static_cast<unsigned char>(arg[1])) ||
+                                                                        arg[1] == '.');
+      if (!only_positional && arg.size() > 1 && arg[0] == '-' && !negative_number) {
         return usage_error("unknown flag '" + arg + "'");
       }
       positional_.push_back(arg);

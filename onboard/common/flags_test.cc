@@ -43,6 +43,17 @@ TEST(FlagsTest, FlagsOnlyRejectsAPositionalAsBadUsage) {
   EXPECT_DOUBLE_EQ(g.rate, 3);
 }
 
+TEST(FlagsTest, NegativeNumbersArePositional) {
+  Fixture f;
+  int code = -1;
+  ASSERT_TRUE(f.parser.Parse({"goto", "6.5", "-2.5", "-.5", "--rate", "-3"}, &code));
+  EXPECT_EQ(f.parser.positional(), (std::vector<std::string>{"goto", "6.5", "-2.5", "-.5"}));
+  EXPECT_DOUBLE_EQ(f.rate, -3);
+  Fixture g;
+  EXPECT_FALSE(g.parser.Parse({"-x"}, &code));
+  EXPECT_EQ(code, 2);
+}
+
 TEST(FlagsTest, NegatedBool) {
   Fixture f;
   f.verbose = true;

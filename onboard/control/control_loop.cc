@@ -228,7 +228,12 @@ void ControlLoop::Follow(double now_s, double* v, double* w) noexcept {
   const double c = std::cos(pose_.yaw), s = std::sin(pose_.yaw);
   const double lx = c * dx + s * dy, ly = -s * dx + c * dy;
   const double heading_err = std::atan2(ly, lx);
-  if (std::abs(heading_err) > kPi / 3) {
+  // Turn on the spot when the path lies well to the side (hysteresis: keep
+  // turning until nearly aligned, so the robot does not swing wide at corners
+  // and doors).
+  if (std::abs(heading_err) > kPi / 3) turning_in_place_ = true;
+  if (std::abs(heading_err) < config_.turn_in_place_rad) turning_in_place_ = false;
+  if (turning_in_place_) {
     // Turn in place towards the path first.
     *w = Clamp(config_.heading_gain * heading_err, -config_.max_angular_radps, config_.max_angular_radps);
     return;
@@ -257,6 +262,7 @@ void ControlLoop::Step(double now_s) noexcept {
     active_ = incoming_;
     have_active_ = true;
     next_waypoint_ = 0;
+    turning_in_place_ = false;
     blocked_since_s_ = -1;
   }
 

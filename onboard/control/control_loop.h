@@ -51,6 +51,7 @@ struct ControlConfig {
   double goal_tolerance_m = 0.15;
   double yaw_tolerance_rad = 0.1;
   double heading_gain = 2.0;
+  double turn_in_place_rad = 0.3;  // once turning on the spot (error > 60°), turn until within this
   double blocked_timeout_s = 15.0;  // obstacle-stopped this long → command BLOCKED
   // Local obstacle avoidance (curvature-velocity arcs checked against the laser).
   double avoidance_horizon_m = 2.0;         // arcs are checked this far ahead
@@ -108,6 +109,7 @@ class ControlLoop {
   ControlCommand incoming_{};
   bool have_active_ = false;
   int next_waypoint_ = 0;
+  bool turning_in_place_ = false;
   double blocked_since_s_ = -1;
   LaserFrame scan_{};
   struct Point {

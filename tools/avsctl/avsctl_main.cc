@@ -3,7 +3,7 @@
 //   avsctl [--server HOST:PORT] [--token T] health
 //   avsctl robots list
 //   avsctl robots stop ROBOT
-//   avsctl robots goto ROBOT X Y [--speed MPS]   (a straight path to map-frame X, Y)
+//   avsctl robots goto ROBOT X Y [X Y ...] [--speed MPS]   (a path through map-frame points)
 //   avsctl search start --robot ROBOT --target LABEL [--method M] [--map unknown|known] [--timeout S]
 //   avsctl search watch SEARCH_ID [--from N]
 //   avsctl search get SEARCH_ID
@@ -11,6 +11,7 @@
 //   avsctl map get --robot ROBOT
 //
 // Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -115,12 +116,12 @@ int Run(int argc, char** argv) {
                                 "  health                      server health (grpc.health.v1)\n"
                                 "  robots list                 connected robots\n"
                                 "  robots stop ROBOT           send Stop to a robot\n"
-                                "  robots goto ROBOT X Y       drive straight to map-frame X, Y (m) [--speed MPS]\n"
+                                "  robots goto ROBOT X Y [X Y ...]  drive through map-frame points (m) [--speed MPS]\n"
                                 "  search start --robot R --target LABEL [--method M] [--map unknown|known] [--timeout S]\n"
                                 "  search watch SEARCH_ID [--from N]\n"
                                 "  search get SEARCH_ID\n"
                                 "  search cancel SEARCH_ID\n"
-                                "  map get --robot R           the robot's place map (JSON)\n"
+                                "  map get --robot R           the robot's place map: rooms, doors, placeholders (--json: all)\n"
                                 "Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.");
   flags.AddString("server", &o.server, "server address host:port");
   flags.AddString("token", &o.token, "bearer token for SearchService");
@@ -223,16 +224,19 @@ int Run(int argc, char** argv) {
     stop.mutable_stop();
     return send_command(args[2], stop, "robots stop");
   }
-  if (command == "robots" && sub == "goto" && args.size() == 5) {
-    double x = 0, y = 0;
-    if (!absl::SimpleAtod(args[3], &x) || !absl::SimpleAtod(args[4], &y) || !std::isfinite(x) || !std::isfinite(y)) {
-      return usage("robots goto needs finite X and Y in metres");
+  if (command == "robots" && sub == "goto" && args.size() >= 5 && args.size() % 2 == 1) {
+    avs::v1::Command follow;
+    for (size_t i = 3; i + 1 < args.size(); i += 2) {
+      double x = 0, y = 0;
+      if (!absl::SimpleAtod(args[i], &x) || !absl::SimpleAtod(args[i + 1], &y) || !std::isfinite(x) ||
+          !std::isfinite(y)) {
+        return usage("robots goto needs finite X and Y in metres");
+      }
+      auto* waypoint = follow.mutable_follow_path()->add_waypoints();
+      waypoint->set_x(x);
+      waypoint->set_y(y);
     }
     if (!(o.speed_mps > 0)) return usage("--speed must be > 0");
-    avs::v1::Command follow;
-    auto* waypoint = follow.mutable_follow_path()->add_waypoints();
-    waypoint->set_x(x);
-    waypoint->set_y(y);
     follow.mutable_follow_path()->set_max_speed_mps(o.speed_mps);
     return send_command(args[2], follow, "robots goto");
   }
@@ -304,7 +308,37 @@ int Run(int argc, char** argv) {
     avs::v1::GetPlaceMapResponse response;
     grpc::Status status = search->GetPlaceMap(&context, request, &response);
     if (!status.ok()) return StatusExit(status, "map get");
-    std::cout << Json(response.place_map()) << "\n";
+    const avs::v1::PlaceMap& map = response.place_map();
+    if (o.json) {
+      std::cout << Json(map) << "\n";
+      return kOk;
+    }
+    // A summary: rooms with their most likely categories, doors, placeholders.
+    std::cout << "place map rev " << map.revision() << ": " << map.places_size() << " places, " << map.rooms_size()
+              << " rooms, " << map.doors_size() << " doors, " << map.placeholders_size() << " placeholders\n";
+    auto top = [](const google::protobuf::RepeatedPtrField<avs::v1::CategoryProbability>& c) {
+      std::vector<std::pair<double, std::string>> sorted;
+      for (const auto& e : c) sorted.push_back({e.probability(), e.category()});
+      std::sort(sorted.rbegin(), sorted.rend());
+      std::string out;
+      for (size_t i = 0; i < sorted.size() && i < 3; ++i) {
+        out += absl::StrFormat("%s%s %.2f", i ? ", " : "", sorted[i].second, sorted[i].first);
+      }
+      return out;
+    };
+    for (const auto& r : map.rooms()) {
+      std::cout << "  room " << r.id() << " (" << r.place_ids_size() << " places): " << top(r.category()) << "\n";
+    }
+    for (const auto& d : map.doors()) {
+      std::cout << absl::StrFormat("  door %d at (%.2f, %.2f) width %.2f m p(door) %.2f\n", d.id(), d.pose().x(),
+                                   d.pose().y(), d.width_m(), d.probability());
+    }
+    for (const auto& h : map.placeholders()) {
+      std::cout << absl::StrFormat("  placeholder %d at (%.2f, %.2f): p(door) %.2f p(open) %.2f p(new room) %.2f -> ",
+                                   h.id(), h.pose().x(), h.pose().y(), h.door_probability(),
+                                   h.open_space_probability(), h.new_room_probability())
+                << top(h.new_room_category()) << "\n";
+    }
     return kOk;
   }
   return usage("unknown command '" + command + (sub.empty() ? "" : " " + sub) + "' or wrong arguments");
