@@ -1,0 +1,403 @@
+// The object detector on simulator-rendered views (DESIGN.md §9: "object
+// detection, 640×480: ≤ 15 ms per frame per label set, recall ≥ 0.9 within
+// 2 m"). Frames come from the simulator's RGB camera (tools/sim/render: 640×480,
+// 45° HFOV, 1.4 m on the pan-tilt unit) with a depth image rendered from the
+// same camera (registered) with Kinect-like noise σ = 0.0015·z² and range
+// 0.5–4 m. Models are the simulator's model images (what avs-modelgen writes).
+//
+// Scene: a 10 m × 8 m office ("bench_lab") with a table in the middle, the
+// target on it near the front edge beside a telephone and a book, and desks,
+// a monitor, a bookcase, a counter with kitchen objects and plants around —
+// the background behind the target. Views: the robot stands at horizontal
+// distance d ∈ {0.5, 0.75, 1, 1.25, 1.5, 1.75, 2, 2.5, 3} m from the target,
+// off its front axis by θ ∈ {0, ±15, ±30, ±45, ±60}°, the pan-tilt unit
+// pointing at the target's centre. Every view asks for all three targets
+// (cereal_box, stapler, mug), only one of which is there.
+// Negative views: random poses in cas_floor and three_rooms (no targets).
+//
+// Figures (user counters). Times are the CPU time of the detecting thread with
+// OpenCV's own threading off (cv::setNumThreads(0)), i.e. what one core
+// spends per frame, which the other users of this shared 2-core machine do
+// not inflate; the wall-clock time is reported beside each as <name>_wall.
+//   detector_ms_per_frame              one Detect() for one label (the view's
+//                                      target; cereal_box in negative views)
+//                                      on 640×480, over 46 views (every 8th
+//                                      target view, every 20th negative)
+//   detector_ms_per_frame_3_labels     the three targets at once
+//   detector_ms_per_frame_all_labels   "all landmarks" mode (21 labels)
+//   detector_recall_2m                 fraction of views with d ≤ 2 m and
+//                                      |θ| ≤ 30° ("facing") whose target is
+//                                      found within 0.15 m of its true centre
+//   detector_recall_2m_<label>         the same per target
+//   detector_recall_2m_60deg           d ≤ 2 m, |θ| ≤ 60°
+//   detector_recall_3m_60deg           every view
+//   detector_false_frame_rate          fraction of all frames (target views and
+//                                      negatives) with at least one false
+//                                      detection: a wrong label, or the right
+//                                      label more than 0.15 m from the truth
+//   detector_position_error_p50_m/_p90_m  of true positives
+// BM_MatchOneView times the matcher alone, AVX-512 and portable.
+// Run from the repo root: build/bin/detector_benchmark
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "benchmark/benchmark.h"
+#include "onboard/perception/hamming.h"
+#include "onboard/perception/object_detector.h"
+#include "onboard/perception/perception_testing.h"
+#include "tools/sim/render/rgb_camera.h"
+#include "tools/sim/world/world_file.h"
+
+namespace avs::onboard::perception {
+namespace {
+
+namespace render = avs::sim::render;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kTruePositiveRadiusM = 0.15;
+const std::vector<std::string> kTargets = {"cereal_box", "stapler", "mug"};
+
+[[noreturn]] void Die(const std::string& what) {
+  std::fprintf(stderr, "detector_benchmark: %s\n", what.c_str());
+  std::exit(1);
+}
+
+template <typename T>
+T Check(absl::StatusOr<T> v, const char* what) {
+  if (!v.ok()) Die(std::string(what) + ": " + std::string(v.status().message()));
+  return *std::move(v);
+}
+
+constexpr char kLabWorld[] = R"(
+name: bench_lab
+rooms:
+  - {id: lab, category: office, polygon: [[0, 0], [10, 0], [10, 8], [0, 8]]}
+furniture:
+  - {id: table, room: lab, type: table, center: [5.0, 5.0], size: [1.2, 0.8, 0.75], yaw: 0}
+  - {id: desk_a, room: lab, type: desk, center: [3.0, 7.6], size: [1.6, 0.8, 0.72], yaw: 0}
+  - {id: desk_b, room: lab, type: desk, center: [6.8, 7.6], size: [1.6, 0.8, 0.72], yaw: 0}
+  - {id: bookcase, room: lab, type: bookcase, center: [9.8, 5.5], size: [0.8, 0.38, 1.9], yaw: -1.5708}
+  - {id: shelf, room: lab, type: shelf, center: [0.21, 5.0], size: [1.0, 0.4, 1.2], yaw: 1.5708}
+  - {id: counter, room: lab, type: counter, center: [8.5, 0.31], size: [2.4, 0.6, 0.9], yaw: 3.14159}
+  - {id: cabinet, room: lab, type: cabinet, center: [9.69, 2.8], size: [1.0, 0.6, 0.9], yaw: -1.5708}
+objects:
+  - {id: phone, label: telephone, on: table, offset: [0.4, 0.05]}
+  - {id: book_t, label: book, on: table, offset: [-0.4, 0.1]}
+  - {id: monitor_a, label: monitor, on: desk_a, offset: [0.0, 0.12]}
+  - {id: keyboard_a, label: keyboard, on: desk_a, offset: [0.0, -0.2]}
+  - {id: monitor_b, label: monitor, on: desk_b, offset: [0.3, 0.12]}
+  - {id: laptop_b, label: laptop, on: desk_b, offset: [-0.4, -0.05]}
+  - {id: books_1, label: book, on: bookcase, level: 1, offset: [-0.2, 0.0]}
+  - {id: books_2, label: book, on: bookcase, level: 1, offset: [-0.1, 0.0]}
+  - {id: binder_1, label: binder, on: bookcase, level: 2, offset: [0.2, 0.0]}
+  - {id: binder_2, label: binder, on: shelf, level: 0, offset: [0.2, 0.0]}
+  - {id: coffee, label: coffee_machine, on: counter, offset: [0.8, 0.05]}
+  - {id: kettle, label: kettle, on: counter, offset: [-0.2, 0.0]}
+  - {id: microwave, label: microwave, on: counter, offset: [-0.8, 0.05]}
+  - {id: plant_1, label: plant, position: [0.4, 7.6, 0.0]}
+  - {id: plant_2, label: plant, position: [9.5, 7.5, 0.0]}
+  - {id: bin, label: trash_bin, position: [4.6, 7.7, 0.0]}
+robot: {start: [5.0, 2.0, 1.5708]}
+)";
+
+CameraIntrinsics ToPerception(const render::CameraIntrinsics& k) {
+  return {k.width_px, k.height_px, k.fx, k.fy, k.cx, k.cy};
+}
+
+Rigid3 ToPerception(const render::Rigid3& X) {
+  Rigid3 out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.R(r, c) = X.R(r, c);
+  }
+  out.t = cv::Vec3d(X.t.x, X.t.y, X.t.z);
+  return out;
+}
+
+struct Frame {
+  cv::Mat image;
+  cv::Mat depth;
+  CameraIntrinsics K;
+  Rigid3 X_map_optical;
+  std::string target;  // empty for negative views
+  cv::Vec3d p_map_target;
+  double distance_m = 0.0;
+  double off_axis_deg = 0.0;
+};
+
+// Renders one view; the depth image is rendered from the same camera and
+// given the Kinect's noise and range.
+Frame Render(render::Renderer& renderer, const sim::World& world, const render::RgbCamera& camera,
+             const sim::Pose2& X_map_base, double pan_rad, double tilt_rad, std::mt19937_64& rng) {
+  const render::PinholeCamera pinhole = Check(camera.At(X_map_base, pan_rad, tilt_rad), "camera pose");
+  Frame f;
+  if (!renderer.RenderColor(world, pinhole, &f.image).ok()) Die("render colour");
+  if (!renderer.RenderDepth(world, pinhole, &f.depth).ok()) Die("render depth");
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (int r = 0; r < f.depth.rows; ++r) {
+    float* row = f.depth.ptr<float>(r);
+    for (int c = 0; c < f.depth.cols; ++c) {
+      const double z = row[c];
+      const double noisy = std::isfinite(z) ? z + 0.0015 * z * z * unit(rng) : z;
+      row[c] = noisy >= 0.5 && noisy <= 4.0 ? static_cast<float>(noisy) : std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+  f.K = ToPerception(pinhole.intrinsics());
+  f.X_map_optical = ToPerception(pinhole.X_map_optical());
+  return f;
+}
+
+// The robot at horizontal distance d from the target, θ off its front axis,
+// facing it, the pan-tilt unit pointing at the target's centre.
+std::vector<Frame> TargetViews(const std::string& target, std::mt19937_64& rng) {
+  const sim::World lab = Check(sim::ParseWorld(kLabWorld, "bench_lab.yaml"), "lab world");
+  sim::ObjectSpec spec;
+  spec.id = "target";
+  spec.label = *sim::ParseObjectLabel(target);
+  spec.on = "table";
+  spec.offset = {0.0, -0.22};
+  const sim::World world = Check(sim::WithObjects(lab, {spec}), "target placement");
+  const sim::Object& object = world.objects()[static_cast<size_t>(world.FindObject("target"))];
+  const cv::Vec3d p_target(object.X_map_object.p.x, object.X_map_object.p.y, object.z_m + 0.5 * object.size_m[2]);
+  render::Renderer renderer = Check(render::Renderer::Create(world), "renderer");
+  const render::RgbCamera camera = Check(render::RgbCamera::Create(), "camera");
+  std::vector<Frame> frames;
+  for (double d : {0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0}) {
+    for (double theta_deg : {0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0}) {
+      // The object's front faces its local −y.
+      const double front = object.X_map_object.yaw_rad - std::numbers::pi / 2 + theta_deg * kDeg;
+      const sim::Vec2 p{p_target[0] + d * std::cos(front), p_target[1] + d * std::sin(front)};
+      const double heading = std::atan2(p_target[1] - p.y, p_target[0] - p.x);
+      const double tilt = std::atan2(1.4 - p_target[2], d);  // positive looks down
+      Frame f = Render(renderer, world, camera, {p, heading}, 0.0, tilt, rng);
+      f.target = target;
+      f.p_map_target = p_target;
+      f.distance_m = d;
+      f.off_axis_deg = theta_deg;
+      frames.push_back(std::move(f));
+    }
+  }
+  return frames;
+}
+
+// Collision-free robot poses spread over a shipped world (no targets there),
+// the pan-tilt unit anywhere in front and between level and 35° down.
+std::vector<Frame> NegativeViews(const std::string& path, int n, std::mt19937_64& rng) {
+  const sim::World world = Check(sim::LoadWorld(path), "world");
+  render::Renderer renderer = Check(render::Renderer::Create(world), "renderer");
+  const render::RgbCamera camera = Check(render::RgbCamera::Create(), "camera");
+  std::uniform_real_distribution<double> x(world.bounds().min.x, world.bounds().max.x);
+  std::uniform_real_distribution<double> y(world.bounds().min.y, world.bounds().max.y);
+  std::uniform_real_distribution<double> yaw(-std::numbers::pi, std::numbers::pi);
+  std::uniform_real_distribution<double> pan(-1.0, 1.0), tilt(0.0, 0.6);
+  std::vector<Frame> frames;
+  while (static_cast<int>(frames.size()) < n) {
+    const sim::Vec2 p{x(rng), y(rng)};
+    if (world.RoomAt(p) < 0 || world.obstacles().CircleCollision(p, 0.25, {0.0, 1.5})) continue;
+    const double a = yaw(rng), b = pan(rng), c = tilt(rng);
+    frames.push_back(Render(renderer, world, camera, {p, a}, b, c, rng));
+  }
+  return frames;
+}
+
+struct Data {
+  std::shared_ptr<const ObjectDetector> detector;
+  std::vector<Frame> positives;
+  std::vector<Frame> negatives;
+};
+
+const Data& GetData() {
+  static const Data* data = [] {
+    auto* d = new Data;
+    d->detector = Check(ObjectDetector::Create(testing::SimModels()), "detector");
+    std::mt19937_64 rng(7);
+    for (const std::string& target : kTargets) {
+      std::vector<Frame> views = TargetViews(target, rng);
+      std::move(views.begin(), views.end(), std::back_inserter(d->positives));
+    }
+    std::vector<Frame> cas = NegativeViews("tools/sim/worlds/cas_floor.yaml", 200, rng);
+    std::vector<Frame> three = NegativeViews("tools/sim/worlds/three_rooms.yaml", 100, rng);
+    std::move(cas.begin(), cas.end(), std::back_inserter(d->negatives));
+    std::move(three.begin(), three.end(), std::back_inserter(d->negatives));
+    return d;
+  }();
+  return *data;
+}
+
+// A spread of frames for timing: every 8th target view and every 20th negative.
+std::vector<const Frame*> TimingFrames() {
+  const Data& data = GetData();
+  std::vector<const Frame*> frames;
+  for (size_t i = 0; i < data.positives.size(); i += 8) frames.push_back(&data.positives[i]);
+  for (size_t i = 0; i < data.negatives.size(); i += 20) frames.push_back(&data.negatives[i]);
+  return frames;
+}
+
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+void TimeDetect(benchmark::State& state, const char* figure,
+                const std::function<LabelSelection(const Frame&)>& selection) {
+  const Data& data = GetData();
+  const std::vector<const Frame*> frames = TimingFrames();
+  cv::setNumThreads(0);  // all of the detector's work on this thread
+  size_t i = 0;
+  double cpu_s = 0.0;
+  double wall_s = 0.0;
+  double hypotheses = 0.0;
+  double matches = 0.0;
+  for (auto _ : state) {
+    const Frame& f = *frames[i++ % frames.size()];
+    DetectStats stats;
+    const double cpu_start = ThreadCpuSeconds();
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<std::vector<Detection>> found = data.detector->Detect(f.image, f.depth, f.K, selection(f), &stats);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu_s += ThreadCpuSeconds() - cpu_start;
+    hypotheses += stats.hypotheses;
+    matches += stats.ratio_matches;
+    if (!found.ok()) Die(std::string(found.status().message()));
+    benchmark::DoNotOptimize(found);
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters[figure] = 1e3 * cpu_s / n;
+  state.counters[std::string(figure) + "_wall"] = 1e3 * wall_s / n;
+  state.counters["hypotheses_per_frame"] = hypotheses / n;
+  state.counters["ratio_matches_per_frame"] = matches / n;
+  state.counters["frames"] = static_cast<double>(frames.size());
+}
+
+void BM_DetectOneLabel(benchmark::State& state) {
+  TimeDetect(state, "detector_ms_per_frame",
+             [](const Frame& f) { return LabelSelection::Of({f.target.empty() ? "cereal_box" : f.target}); });
+}
+BENCHMARK(BM_DetectOneLabel)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_DetectThreeTargets(benchmark::State& state) {
+  TimeDetect(state, "detector_ms_per_frame_3_labels", [](const Frame&) { return LabelSelection::Of(kTargets); });
+}
+BENCHMARK(BM_DetectThreeTargets)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_DetectAllLabels(benchmark::State& state) {
+  TimeDetect(state, "detector_ms_per_frame_all_labels", [](const Frame&) { return LabelSelection::All(); });
+}
+BENCHMARK(BM_DetectAllLabels)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// The matcher alone: one model view (1000 descriptors) against one image
+// (1200), both directions, for each implementation (hamming.h); the portable
+// one is what a CPU without AVX-512 VPOPCNTDQ runs.
+void BM_MatchOneView(benchmark::State& state) {
+  const auto implementation = static_cast<internal::KnnImplementation>(state.range(0));
+  cv::Mat model(1000, internal::kDescriptorBytes, CV_8U);
+  cv::Mat image(1200, internal::kDescriptorBytes, CV_8U);
+  cv::RNG(1).fill(model, cv::RNG::UNIFORM, 0, 256);
+  cv::RNG(2).fill(image, cv::RNG::UNIFORM, 0, 256);
+  const internal::BinaryDescriptors matchable(image);
+  std::vector<internal::Nearest2> for_model(1000);
+  std::vector<internal::Nearest2> for_image(1200);
+  for (auto _ : state) {
+    internal::MutualKnn2(model, 0, model.rows, matchable, for_model.data(), for_image.data(), implementation);
+    benchmark::DoNotOptimize(for_model.data());
+  }
+  state.SetLabel(implementation == internal::KnnImplementation::kPortable ? "portable"
+                 : internal::HasVectorKnn()                               ? "avx512"
+                                                                          : "portable (no AVX-512 here)");
+}
+BENCHMARK(BM_MatchOneView)
+    ->Arg(static_cast<int>(internal::KnnImplementation::kFastest))
+    ->Arg(static_cast<int>(internal::KnnImplementation::kPortable))
+    ->Unit(benchmark::kMicrosecond);
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * v.size())))];
+}
+
+// Precision and recall over every rendered view (one pass; the time is the
+// detector's over all frames).
+void BM_RenderedRecall(benchmark::State& state) {
+  const Data& data = GetData();
+  struct Tally {
+    int views = 0;
+    int found = 0;
+    double Rate() const { return views > 0 ? static_cast<double>(found) / views : std::nan(""); }
+  };
+  std::map<std::string, Tally> recall;  // by figure name
+  int false_frames = 0;
+  int frames = 0;
+  std::vector<double> position_errors;
+  std::map<std::string, int> false_by_label;
+  for (auto _ : state) {
+    recall.clear();
+    false_by_label.clear();
+    false_frames = 0;
+    frames = 0;
+    position_errors.clear();
+    auto run = [&](const Frame& f) {
+      ++frames;
+      absl::StatusOr<std::vector<Detection>> found =
+          data.detector->Detect(f.image, f.depth, f.K, LabelSelection::Of(kTargets));
+      if (!found.ok()) Die(std::string(found.status().message()));
+      LocateInFrame(f.X_map_optical, &*found);
+      bool hit = false;
+      bool false_detection = false;
+      for (const Detection& d : *found) {
+        const double error = cv::norm(*d.p_frame_m - f.p_map_target);
+        if (!f.target.empty() && d.label == f.target && error <= kTruePositiveRadiusM) {
+          if (!hit) position_errors.push_back(error);
+          hit = true;
+        } else {
+          false_detection = true;
+          ++false_by_label[d.label];
+        }
+      }
+      if (false_detection) ++false_frames;
+      if (f.target.empty()) return;
+      auto count = [&](const std::string& name) {
+        ++recall[name].views;
+        if (hit) ++recall[name].found;
+      };
+      const double off = std::abs(f.off_axis_deg);
+      if (f.distance_m <= 2.0 && off <= 30.0) {
+        count("detector_recall_2m");
+        count("detector_recall_2m_" + f.target);
+      }
+      if (f.distance_m <= 2.0) count("detector_recall_2m_60deg");
+      count("detector_recall_3m_60deg");
+      count("recall_d" + std::to_string(static_cast<int>(std::lround(f.distance_m * 100))) + "cm");
+      count("recall_off" + std::to_string(static_cast<int>(off)) + "deg");
+    };
+    for (const Frame& f : data.positives) run(f);
+    for (const Frame& f : data.negatives) run(f);
+  }
+  for (const auto& [name, tally] : recall) state.counters[name] = tally.Rate();
+  state.counters["detector_false_frame_rate"] = static_cast<double>(false_frames) / frames;
+  state.counters["detector_position_error_p50_m"] = Percentile(position_errors, 0.5);
+  state.counters["detector_position_error_p90_m"] = Percentile(position_errors, 0.9);
+  state.counters["frames_target"] = static_cast<double>(data.positives.size());
+  state.counters["frames_negative"] = static_cast<double>(data.negatives.size());
+  for (const auto& [label, n] : false_by_label) state.counters["false_" + label] = n;
+}
+BENCHMARK(BM_RenderedRecall)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace avs::onboard::perception
+
+BENCHMARK_MAIN();
