@@ -1,3 +1,4 @@
+add_subdirectory(mapping)
 add_subdirectory(knowledge)
 add_subdirectory(semantics)
 add_subdirectory(planner)

@@ -1,0 +1,90 @@
+// Traversability for global planning: the occupancy grid with every occupied
+// cell inflated by the robot's radius, and a cost ramp beyond it (as ROS
+// costmap_2d's inflation layer, Lu, Hershberger & Smart, IROS 2014 §III-C).
+//
+// Per cell, from the distance d to the nearest occupied cell centre (exact
+// Euclidean distance transform):
+//   d < robot_radius_m                 lethal (the robot's centre cannot be there)
+//   robot_radius_m ≤ d < inflation_radius_m
+//                                       penalty = max_penalty · ((R − d)/(R − r))²
+//   otherwise                           penalty 0
+// Unknown cells are not inflated (they are not obstacles); they are either
+// untraversable or traversable with an extra penalty (unknown_traversable,
+// unknown_penalty). Cells outside the grid are untraversable.
+//
+// The penalty is a slowdown: crossing a cell of length ℓ costs ℓ·(1 + penalty)
+// seconds at max speed (path_planner.h). A snapshot: rebuild it when the grid's
+// revision() changes. Immutable once built; thread-safe to share.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "offboard/mapping/geometry.h"
+#include "offboard/mapping/occupancy_grid.h"
+
+namespace avs::offboard::mapping {
+
+struct CostmapOptions {
+  double robot_radius_m = 0.25;
+  // The penalty ramps down to 0 at this distance from obstacles.
+  double inflation_radius_m = 0.6;
+  double max_penalty = 3.0;
+  bool unknown_traversable = false;
+  double unknown_penalty = 1.0;
+};
+
+absl::Status ValidateCostmapOptions(const CostmapOptions& options);
+
+class Costmap {
+ public:
+  static constexpr float kLethal = std::numeric_limits<float>::infinity();
+
+  // Built over the grid's stored cells.
+  static absl::StatusOr<Costmap> Build(const OccupancyGrid& grid, const CostmapOptions& options);
+
+  const CostmapOptions& options() const { return options_; }
+  const CellBox& bounds() const { return bounds_; }
+  double resolution_m() const { return resolution_m_; }
+  uint64_t grid_revision() const { return grid_revision_; }
+
+  CellIndex CellAt(Vec2 p_map) const;
+  Vec2 CellCenter(CellIndex c) const;
+  int Index(CellIndex c) const { return (c.y - bounds_.min.y) * bounds_.width() + (c.x - bounds_.min.x); }
+  CellIndex CellOf(int index) const {
+    return {bounds_.min.x + index % bounds_.width(), bounds_.min.y + index / bounds_.width()};
+  }
+
+  // Time factor of crossing the cell: 1 + penalty, or kLethal.
+  float Factor(CellIndex c) const { return bounds_.Contains(c) ? factor_[static_cast<size_t>(Index(c))] : kLethal; }
+  bool Traversable(CellIndex c) const { return Factor(c) < kLethal; }
+  // Distance to the nearest occupied cell centre in metres, capped at
+  // inflation_radius_m plus one cell; 0 outside the grid.
+  double ClearanceM(CellIndex c) const;
+  CellState State(CellIndex c) const {
+    return bounds_.Contains(c) ? states_[static_cast<size_t>(Index(c))] : CellState::kUnknown;
+  }
+  const std::vector<float>& factors() const { return factor_; }
+  const std::vector<CellState>& states() const { return states_; }
+
+  // The traversable cell whose centre is nearest to p_map within
+  // max_distance_m (p's own cell if it is traversable); false if there is none.
+  bool NearestTraversable(Vec2 p_map, double max_distance_m, CellIndex* out) const;
+
+ private:
+  Costmap() = default;
+
+  CostmapOptions options_;
+  CellBox bounds_;
+  double resolution_m_ = 0.05;
+  Vec2 lattice_origin_;
+  uint64_t grid_revision_ = 0;
+  std::vector<float> factor_;
+  std::vector<float> clearance_m_;
+  std::vector<CellState> states_;
+};
+
+}  // namespace avs::offboard::mapping

@@ -1,0 +1,53 @@
+// Frontiers: the boundary between explored free space and unexplored space
+// (Yamauchi, "A frontier-based approach for autonomous exploration", CIRA
+// 1997), where the place map puts its placeholders (paper §VI-A) and the
+// `frontier` baseline drives to.
+//
+// A frontier cell is a free cell with an unknown 4-neighbour. Frontier cells are
+// clustered by 8-connectivity; a cluster narrower than min_width_m (its extent
+// along its principal axis, plus one cell) is dropped — a robot cannot look
+// through a gap narrower than that. For each cluster: the centroid, the cell
+// count, the width, and an approach point: the free, traversable cell nearest
+// (through free space, at most approach_max_distance_m) to the cluster cell
+// closest to the centroid — where a robot would stand to look past the
+// frontier — reachable from the robot when a TravelCostMap is given.
+//
+// Pure; results sorted by decreasing size.
+#pragma once
+
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "offboard/mapping/costmap.h"
+#include "offboard/mapping/geometry.h"
+#include "offboard/mapping/occupancy_grid.h"
+#include "offboard/mapping/path_planner.h"
+
+namespace avs::offboard::mapping {
+
+struct FrontierOptions {
+  double min_width_m = 0.4;
+  double approach_max_distance_m = 1.5;
+};
+
+absl::Status ValidateFrontierOptions(const FrontierOptions& options);
+
+struct Frontier {
+  Vec2 centroid;  // map frame
+  int cell_count = 0;
+  double width_m = 0.0;
+  std::vector<CellIndex> cells;
+  // False if no traversable (and, with a cost map, reachable) free cell lies
+  // within approach_max_distance_m; then approach_point is the centroid.
+  bool has_approach = false;
+  Vec2 approach_point;
+  // Travel cost to the approach point (TravelCostMap::CostS), +inf without one.
+  double approach_cost_s = 0.0;
+};
+
+// `costmap` must be built from `grid` (same revision); `reach` may be null.
+absl::StatusOr<std::vector<Frontier>> FindFrontiers(const OccupancyGrid& grid, const Costmap& costmap,
+                                                    const TravelCostMap* reach, const FrontierOptions& options);
+
+}  // namespace avs::offboard::mapping
