@@ -189,6 +189,52 @@ TEST_F(RobotLinkIntegrationTest, RecordsTelemetryCommandsAndAcksToMcap) {
   EXPECT_GE(per_topic["/acks"], 1);
 }
 
+TEST_F(RobotLinkIntegrationTest, TheServerMapsWhatTheRobotSeesAndCorrectsItsOdometry) {
+  ASSERT_TRUE(WaitConnected(std::chrono::seconds(15))) << onboard_->Stderr();
+  avs::v1::Command follow;
+  auto* waypoint = follow.mutable_follow_path()->add_waypoints();
+  waypoint->set_x(3.0);
+  follow.mutable_follow_path()->set_max_speed_mps(0.5);
+  grpc::Status status;
+  ASSERT_EQ(Send(follow, &status).ack().status(), avs::v1::ACK_STATUS_ACCEPTED) << status.error_message();
+  ASSERT_TRUE(WaitFor([&] { return Robot()->pose_odom().x() > 2.5; }, std::chrono::seconds(20)));
+
+  avs::v1::GetPlaceMapRequest request;
+  request.set_robot_id("avs-robot-1");
+  avs::v1::GetPlaceMapResponse response;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        response.Clear();
+        return search_->GetPlaceMap(Context().get(), request, &response).ok() &&
+               response.place_map().places_size() >= 3;
+      },
+      std::chrono::seconds(10)));
+  const avs::v1::PlaceMap& map = response.place_map();
+  EXPECT_GE(map.rooms_size(), 1);
+  for (const auto& room : map.rooms()) {
+    double sum = 0;
+    for (const auto& c : room.category()) sum += c.probability();
+    EXPECT_NEAR(sum, 1.0, 1e-6) << "room " << room.id() << " has a category distribution";
+  }
+  EXPECT_GT(map.placeholders_size(), 0) << "unexplored space beyond the corridor";
+
+  // The robot received map->odom corrections (it records what it receives).
+  onboard_->Signal(SIGINT);
+  ASSERT_EQ(onboard_->Wait(std::chrono::seconds(10)), std::optional<int>(0)) << onboard_->Stderr();
+  int corrections = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_ + "/recording")) {
+    auto reader = onboard::recorder::mcap::McapReader::Open(entry.path().string());
+    ASSERT_TRUE(reader.ok()) << reader.status();
+    ASSERT_TRUE((*reader)
+                    ->ForEachMessage([&](const onboard::recorder::mcap::MessageView& m) {
+                      corrections += m.channel->topic == "/map_to_odom";
+                      return absl::OkStatus();
+                    })
+                    .ok());
+  }
+  EXPECT_GT(corrections, 0);
+}
+
 TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {
   const std::string dir = MakeTempDir();
   const std::string shipped = ReadFile("firmware_config/robot.yaml");

@@ -6,8 +6,8 @@ avs_cc_library(NAME server_config
 avs_cc_library(NAME server
   SRCS server.cc
   HDRS server.h
-  DEPS avs::server_config avs::service gRPC::grpc++ gRPC::grpc++_reflection)
+  DEPS avs::server_config avs::service avs::world_model avs::knowledge gRPC::grpc++ gRPC::grpc++_reflection)
 
-avs_cc_binary(NAME avs-server SRCS server_main.cc DEPS avs::server avs::flags_parser)
+avs_cc_binary(NAME avs-server SRCS server_main.cc DEPS avs::server avs::knowledge avs::flags_parser)
 
 avs_cc_test(NAME server_config_test SRCS server_config_test.cc DEPS avs::server_config)

@@ -1,6 +1,7 @@
 #include "offboard/app/server.h"
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -22,12 +23,64 @@ std::string ReadFile(const std::string& path) {
 
 }  // namespace
 
-AvsServer::AvsServer(ServerConfig config)
+AvsServer::AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> knowledge)
     : config_(std::move(config)),
+      knowledge_(std::move(knowledge)),
       robot_link_(&sessions_, {.heartbeat_period_s = config_.heartbeat_period_s,
                                .heartbeat_timeout_s = config_.heartbeat_timeout_s}),
       search_service_(&sessions_, &searches_,
-                      {.token = config_.auth_token, .default_command_timeout_s = config_.command_ack_timeout_s}) {}
+                      {.token = config_.auth_token, .default_command_timeout_s = config_.command_ack_timeout_s}) {
+  sessions_.SetTelemetrySink(
+      [this](const std::string& robot_id, const avs::v1::Telemetry& t) { OnTelemetry(robot_id, t); });
+  search_service_.SetPlaceMapProvider([this](const std::string& robot_id) { return PlaceMapOf(robot_id); });
+}
+
+void AvsServer::OnTelemetry(const std::string& robot_id, const avs::v1::Telemetry& telemetry) {
+  if (!telemetry.has_odometry() && !telemetry.has_laser_scan()) return;
+  std::shared_ptr<RobotModel> robot;
+  {
+    std::lock_guard<std::mutex> lock(models_mu_);
+    std::shared_ptr<RobotModel>& slot = models_[robot_id];
+    if (slot == nullptr) slot = std::make_shared<RobotModel>();
+    robot = slot;
+  }
+  std::lock_guard<std::mutex> lock(robot->mu);
+  if (!robot->model) {
+    knowledge::Knowledge k;
+    if (knowledge_) {
+      k = *knowledge_;
+    }
+    absl::StatusOr<world_model::WorldModel> created = world_model::WorldModel::Create({}, std::move(k));
+    if (!created.ok()) {
+      std::fprintf(stderr, "avs-server: %s: no world model: %s\n", robot_id.c_str(),
+                   std::string(created.status().message()).c_str());
+      return;
+    }
+    robot->model.emplace(std::move(*created));
+  }
+  // The model runs on this robot's stream thread: it keeps the robot's
+  // telemetry in order, and a slow update only delays this robot.
+  absl::StatusOr<std::optional<avs::v1::Transform2D>> correction = robot->model->Add(telemetry);
+  if (correction.ok() && correction->has_value()) {
+    avs::v1::ConnectResponse message;
+    *message.mutable_map_to_odom() = **correction;
+    (void)sessions_.Post(robot_id, std::move(message));
+  }
+}
+
+absl::StatusOr<avs::v1::PlaceMap> AvsServer::PlaceMapOf(const std::string& robot_id) {
+  std::shared_ptr<RobotModel> robot;
+  {
+    std::lock_guard<std::mutex> lock(models_mu_);
+    auto it = models_.find(robot_id);
+    if (it != models_.end()) robot = it->second;
+  }
+  avs::v1::PlaceMap empty;
+  empty.mutable_header()->set_frame_id("map");
+  if (robot == nullptr) return empty;
+  std::lock_guard<std::mutex> lock(robot->mu);
+  return robot->model ? robot->model->place_map() : empty;
+}
 
 AvsServer::~AvsServer() { Shutdown(); }
 

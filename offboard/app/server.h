@@ -4,12 +4,17 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "absl/status/status.h"
 #include "grpcpp/server.h"
 #include "offboard/app/server_config.h"
+#include "offboard/knowledge/knowledge.h"
+#include "offboard/world_model/world_model.h"
 #include "offboard/service/robot_link_service.h"
 #include "offboard/service/search_registry.h"
 #include "offboard/service/search_service.h"
@@ -19,7 +24,9 @@ namespace avs::offboard::app {
 
 class AvsServer {
  public:
-  explicit AvsServer(ServerConfig config);
+  // `knowledge`: the semantic model's default knowledge; without it the server
+  // still maps (place maps without beliefs).
+  explicit AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> knowledge = std::nullopt);
   ~AvsServer();
 
   // Binds and starts serving. UNAVAILABLE if the address cannot be bound.
@@ -34,8 +41,20 @@ class AvsServer {
 
  private:
   void Tick();
+  // Each robot's telemetry goes into its world model (map, place map, beliefs);
+  // map→odom corrections go back to the robot.
+  void OnTelemetry(const std::string& robot_id, const avs::v1::Telemetry& telemetry);
+  absl::StatusOr<avs::v1::PlaceMap> PlaceMapOf(const std::string& robot_id);
+
+  struct RobotModel {
+    std::mutex mu;
+    std::optional<world_model::WorldModel> model;
+  };
 
   const ServerConfig config_;
+  const std::optional<knowledge::Knowledge> knowledge_;
+  std::mutex models_mu_;
+  std::map<std::string, std::shared_ptr<RobotModel>> models_;
   service::SessionRegistry sessions_;
   service::SearchRegistry searches_;
   service::RobotLinkService robot_link_;

@@ -5,5 +5,6 @@ heartbeat_period_s: 0.1            # RobotLink heartbeat the server sends
 heartbeat_timeout_s: 1.0           # robot silence after which its stream is closed
 command_ack_timeout_s: 2.0         # SendCommand wait for an ack without a call deadline
 shutdown_grace_s: 1.0              # in-flight calls get this long on SIGINT/SIGTERM
+knowledge_dir: offboard/knowledge  # default knowledge (commonsense.yaml, learned.yaml), relative to the working directory
 # tls: {cert_file: server.crt, key_file: server.key}
 # auth_token_file: token.txt       # SearchService then requires "authorization: Bearer <token>"

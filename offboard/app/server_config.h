@@ -35,6 +35,9 @@ struct ServerConfig {
   double command_ack_timeout_s = 2.0;
   // Grace period for in-flight calls on SIGINT/SIGTERM.
   double shutdown_grace_s = 1.0;
+  // Default knowledge for the semantic model: commonsense.yaml and learned.yaml
+  // in this folder (offboard/knowledge/README.md), relative to the working directory.
+  std::string knowledge_dir = "offboard/knowledge";
 };
 
 // Parses a server config file (every key optional; unknown keys are errors).

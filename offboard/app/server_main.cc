@@ -6,6 +6,7 @@
 
 #include "offboard/app/server.h"
 #include "offboard/app/server_config.h"
+#include "offboard/knowledge/knowledge.h"
 #include "onboard/common/flags.h"
 
 namespace {
@@ -28,6 +29,9 @@ int Run(int argc, char** argv) {
   flags.AddString("tls-key", &tls_key, "PEM private key");
   flags.AddInt("max-message-bytes", &max_message_bytes, "largest message accepted, bytes");
   flags.AddString("port-file", &port_file, "write the bound port to this file once serving");
+  std::string knowledge_dir;
+  flags.AddString("knowledge-dir", &knowledge_dir,
+                  "folder with commonsense.yaml and learned.yaml, overrides knowledge_dir (default offboard/knowledge)");
   int exit_code = 0;
   if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
 
@@ -41,6 +45,7 @@ int Run(int argc, char** argv) {
     config = *loaded;
   }
   if (!listen.empty()) config.listen_address = listen;
+  if (!knowledge_dir.empty()) config.knowledge_dir = knowledge_dir;
   if (!token.empty()) config.auth_token = token;
   if (!token_file.empty()) config.auth_token_file = token_file;
   if (!tls_cert.empty()) config.tls.cert_file = tls_cert;
@@ -68,7 +73,14 @@ int Run(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  avs::offboard::app::AvsServer server(config);
+  absl::StatusOr<avs::offboard::knowledge::Knowledge> knowledge = avs::offboard::knowledge::LoadKnowledge(
+      config.knowledge_dir + "/commonsense.yaml", config.knowledge_dir + "/learned.yaml");
+  if (!knowledge.ok()) {
+    std::cerr << "avs-server: default knowledge: " << knowledge.status().message()
+              << " (run from the repo root, or set --knowledge-dir)\n";
+    return 2;
+  }
+  avs::offboard::app::AvsServer server(config, std::move(*knowledge));
   if (absl::Status s = server.Start(); !s.ok()) {
     std::cerr << "avs-server: " << s.message() << "\n";
     return 1;

@@ -9,6 +9,7 @@
 //   avsctl search get SEARCH_ID
 //   avsctl search cancel SEARCH_ID
 //   avsctl map get --robot ROBOT
+//   avsctl map svg FILE --robot ROBOT
 //
 // Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
+#include "offboard/world_model/place_map_svg.h"
 #include "onboard/common/flags.h"
 
 namespace {
@@ -109,6 +111,15 @@ void PrintEvent(const avs::v1::SearchEvent& e, bool json) {
   std::cout << std::endl;
 }
 
+grpc::Status GetPlaceMap(avs::v1::SearchService::Stub* search, const Options& o,
+                         avs::v1::GetPlaceMapResponse* response) {
+  grpc::ClientContext context;
+  PrepareContext(&context, o, false);
+  avs::v1::GetPlaceMapRequest request;
+  request.set_robot_id(o.robot);
+  return search->GetPlaceMap(&context, request, response);
+}
+
 int Run(int argc, char** argv) {
   Options o;
   avs::common::FlagParser flags("avsctl", "avsctl [flags] COMMAND [ARGS]",
@@ -122,6 +133,7 @@ int Run(int argc, char** argv) {
                                 "  search get SEARCH_ID\n"
                                 "  search cancel SEARCH_ID\n"
                                 "  map get --robot R           the robot's place map: rooms, doors, placeholders (--json: all)\n"
+                                "  map svg FILE --robot R      draw it (places as pies of room categories, as in the paper's Fig. 2)\n"
                                 "Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.");
   flags.AddString("server", &o.server, "server address host:port");
   flags.AddString("token", &o.token, "bearer token for SearchService");
@@ -301,12 +313,8 @@ int Run(int argc, char** argv) {
   }
   if (command == "map" && sub == "get" && args.size() == 2) {
     if (o.robot.empty()) return usage("map get needs --robot");
-    grpc::ClientContext context;
-    PrepareContext(&context, o, false);
-    avs::v1::GetPlaceMapRequest request;
-    request.set_robot_id(o.robot);
     avs::v1::GetPlaceMapResponse response;
-    grpc::Status status = search->GetPlaceMap(&context, request, &response);
+    grpc::Status status = GetPlaceMap(search.get(), o, &response);
     if (!status.ok()) return StatusExit(status, "map get");
     const avs::v1::PlaceMap& map = response.place_map();
     if (o.json) {
@@ -339,6 +347,20 @@ int Run(int argc, char** argv) {
                                    h.open_space_probability(), h.new_room_probability())
                 << top(h.new_room_category()) << "\n";
     }
+    return kOk;
+  }
+  if (command == "map" && sub == "svg" && args.size() == 3) {
+    if (o.robot.empty()) return usage("map svg needs --robot");
+    avs::v1::GetPlaceMapResponse response;
+    grpc::Status status = GetPlaceMap(search.get(), o, &response);
+    if (!status.ok()) return StatusExit(status, "map svg");
+    std::ofstream out(args[2]);
+    out << avs::offboard::world_model::PlaceMapToSvg(response.place_map());
+    if (!out) {
+      std::cerr << "avsctl: cannot write '" << args[2] << "'\n";
+      return 1;
+    }
+    std::cout << "wrote " << args[2] << "\n";
     return kOk;
   }
   return usage("unknown command '" + command + (sub.empty() ? "" : " " + sub) + "' or wrong arguments");

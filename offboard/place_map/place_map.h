@@ -1,0 +1,164 @@
+// The place map (paper §VI-A, Fig. 2; DESIGN.md §3 step 3): the search space on
+// the scale of a floor, built incrementally from the occupancy grid as the
+// robot drives.
+//
+//  - Places: a place wherever the robot is more than `place_spacing_m` from
+//    every existing place (so none lies within that distance of another);
+//    paths join the places the robot drives between.
+//  - Doors from laser geometry (the grid is built from the laser): an opening
+//    of door_min_width_m..door_max_width_m between occupied cells, short in
+//    the direction of travel (a wall is thin) and opening into wider space on
+//    both sides, gets a high p(d); a long narrow passage (a corridor) a low one.
+//    Checked where the robot drives and where each placeholder looks.
+//  - Rooms: places grouped by doors — the connected components of the place
+//    graph once paths through a door (p(d) >= door_room_threshold) are cut.
+//    A room's id is the smallest id of its places, so ids are stable while
+//    rooms only grow.
+//  - Placeholders: one per frontier cluster (offboard/mapping/frontiers.h) with
+//    an approach point, hanging off the nearest place (and so its room), with
+//    p(d) — a door between the approach point and the frontier — and an
+//    open-space estimate p(h): the unknown fraction of a disc beyond the
+//    frontier (paper §VI-C: "estimated from the amount of open space in the
+//    direction of the placeholder"), mapped to [0.05, 0.95]. Matched to the
+//    previous update's placeholders by position, so ids persist.
+//
+// Incremental: Update() adds places, doors and placeholders as they appear and
+// regroups rooms; nothing is rebuilt from the trajectory. Pure: no clock, no
+// threads, no I/O.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "offboard/mapping/costmap.h"
+#include "offboard/mapping/frontiers.h"
+#include "offboard/mapping/geometry.h"
+#include "offboard/mapping/occupancy_grid.h"
+#include "offboard/mapping/path_planner.h"
+
+namespace avs::offboard::place_map {
+
+using mapping::Pose2;
+using mapping::Vec2;
+
+struct PlaceMapOptions {
+  double place_spacing_m = 1.0;
+  double door_min_width_m = 0.7;
+  double door_max_width_m = 1.2;
+  double door_merge_distance_m = 0.6;  // door estimates closer than this are one door
+  double door_room_threshold = 0.5;    // doors at least this likely split rooms
+  double door_probe_radius_m = 6.0;    // paths re-probed for doors: an end within this of the robot
+  double placeholder_match_m = 1.0;    // a frontier this close to a placeholder keeps its id
+  double open_space_radius_m = 1.5;    // disc beyond the frontier for p(h)
+  mapping::FrontierOptions frontiers;
+};
+absl::Status ValidatePlaceMapOptions(const PlaceMapOptions& options);
+
+struct Place {
+  int64_t id = 0;
+  Vec2 position;
+  int64_t room_id = 0;
+};
+
+struct PlacePath {
+  int64_t a = 0, b = 0;  // place ids, a < b
+  double length_m = 0;
+  bool through_door = false;
+};
+
+struct Door {
+  int64_t id = 0;
+  Vec2 center;
+  double width_m = 0;
+  double crossing_yaw_rad = 0;  // direction of travel through it (normal to the wall)
+  double probability = 0;       // p(d)
+  int observations = 0;
+};
+
+struct Placeholder {
+  int64_t id = 0;
+  Vec2 position;           // where the robot would stand (the frontier's approach point)
+  Vec2 frontier_centroid;  // what it looks at
+  double frontier_width_m = 0;
+  int64_t place_id = 0;  // the place it hangs off
+  int64_t room_id = 0;
+  double door_probability = 0;        // p(d)
+  double open_space_probability = 0;  // p(h)
+  double approach_cost_s = 0;         // from the robot, +inf when not computed
+};
+
+struct Room {
+  int64_t id = 0;
+  std::vector<int64_t> place_ids;
+};
+
+// What one Update changed.
+struct PlaceMapChanges {
+  int places_added = 0;
+  int paths_added = 0;
+  int doors_added = 0;
+  int placeholders_added = 0;
+  int placeholders_removed = 0;
+  bool rooms_changed = false;
+  bool any() const {
+    return places_added + paths_added + doors_added + placeholders_added + placeholders_removed > 0 || rooms_changed;
+  }
+};
+
+// A door hypothesis for an opening at `p` crossed in direction `yaw` (see the
+// header comment); nullopt if there is no opening of door width there.
+struct DoorEstimate {
+  Vec2 center;
+  double width_m = 0;
+  double probability = 0;
+};
+std::optional<DoorEstimate> EstimateDoor(const mapping::OccupancyGrid& grid, Vec2 p, double yaw_rad,
+                                         const PlaceMapOptions& options);
+
+class PlaceMap {
+ public:
+  static absl::StatusOr<PlaceMap> Create(const PlaceMapOptions& options);
+
+  // After the grid changed: the robot's pose in the map frame, the grid and a
+  // costmap built from it, and optionally the robot's travel-cost map (for
+  // placeholder approach costs and reachability). InvalidArgument for a
+  // non-finite pose.
+  absl::StatusOr<PlaceMapChanges> Update(const Pose2& X_map_base, const mapping::OccupancyGrid& grid,
+                                         const mapping::Costmap& costmap, const mapping::TravelCostMap* reach);
+
+  const std::vector<Place>& places() const { return places_; }
+  const std::vector<PlacePath>& paths() const { return paths_; }
+  const std::vector<Door>& doors() const { return doors_; }
+  const std::vector<Placeholder>& placeholders() const { return placeholders_; }
+  const std::vector<Room>& rooms() const { return rooms_; }
+  // Unordered pairs of rooms joined by a path (through a door).
+  std::vector<std::pair<int64_t, int64_t>> RoomAdjacency() const;
+  // The place the robot is at (nearest within the spacing), if any.
+  std::optional<int64_t> current_place() const { return current_place_; }
+  const Place* FindPlace(int64_t id) const;
+  const PlaceMapOptions& options() const { return options_; }
+
+ private:
+  explicit PlaceMap(const PlaceMapOptions& options) : options_(options) {}
+  int AddOrUpdateDoor(const DoorEstimate& estimate, double yaw_rad);
+  bool PathCrossesDoor(const Vec2& a, const Vec2& b) const;
+  bool RegroupRooms();
+  void UpdatePlaceholders(const mapping::OccupancyGrid& grid, const mapping::Costmap& costmap,
+                          const mapping::TravelCostMap* reach, PlaceMapChanges* changes);
+  double OpenSpace(const mapping::OccupancyGrid& grid, Vec2 from, Vec2 centroid) const;
+
+  PlaceMapOptions options_;
+  std::vector<Place> places_;
+  std::vector<PlacePath> paths_;
+  std::vector<Door> doors_;
+  std::vector<Placeholder> placeholders_;
+  std::vector<Room> rooms_;
+  std::optional<int64_t> current_place_;
+  int64_t next_place_id_ = 1, next_door_id_ = 1, next_placeholder_id_ = 1;
+};
+
+}  // namespace avs::offboard::place_map

@@ -1,0 +1,22 @@
+// The place map as an SVG picture, like the paper's Fig. 2: each place a disk
+// drawn as a pie of its room's category probabilities (with a round pin at its
+// centre), each placeholder a disk of its new-room categories with the
+// no-new-room share in grey (with a square pin), doors as small disks, paths as
+// lines; a legend names the category colours. Map frame, metres; y up.
+#pragma once
+
+#include <string>
+
+#include "avs/v1/map.pb.h"
+
+namespace avs::offboard::world_model {
+
+struct SvgOptions {
+  double pixels_per_m = 40;
+  double place_radius_m = 0.35;
+  double margin_m = 1.0;
+};
+
+std::string PlaceMapToSvg(const avs::v1::PlaceMap& map, const SvgOptions& options = {});
+
+}  // namespace avs::offboard::world_model

@@ -1,0 +1,198 @@
+#include "offboard/world_model/world_model.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "onboard/common/proto_checks.h"
+#include "onboard/common/status_macros.h"
+
+namespace avs::offboard::world_model {
+namespace {
+
+double Seconds(const google::protobuf::Timestamp& t) { return static_cast<double>(t.seconds()) + t.nanos() * 1e-9; }
+
+google::protobuf::Timestamp Stamp(double s) {
+  google::protobuf::Timestamp t;
+  t.set_seconds(static_cast<int64_t>(std::floor(s)));
+  t.set_nanos(static_cast<int32_t>((s - std::floor(s)) * 1e9));
+  return t;
+}
+
+avs::v1::Pose2D ToProto(mapping::Vec2 p, double yaw = 0) {
+  avs::v1::Pose2D out;
+  out.set_x(p.x);
+  out.set_y(p.y);
+  out.set_yaw(yaw);
+  return out;
+}
+
+}  // namespace
+
+WorldModel::WorldModel(const WorldModelOptions& options, mapping::Mapper mapper, place_map::PlaceMap places,
+                       semantics::ChainGraphModel semantics)
+    : options_(options), mapper_(std::move(mapper)), places_(std::move(places)), semantics_(std::move(semantics)) {}
+
+absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, knowledge::Knowledge knowledge) {
+  if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
+      !(options.correction_min_change_m >= 0)) {
+    return absl::InvalidArgumentError("world model options: periods must be > 0 and the minimum change >= 0");
+  }
+  AVS_ASSIGN_OR_RETURN(mapping::Mapper mapper, mapping::Mapper::Create(options.mapper));
+  AVS_ASSIGN_OR_RETURN(place_map::PlaceMap places, place_map::PlaceMap::Create(options.place_map));
+  AVS_ASSIGN_OR_RETURN(semantics::ChainGraphModel model, semantics::ChainGraphModel::Create(std::move(knowledge)));
+  return WorldModel(options, std::move(mapper), std::move(places), std::move(model));
+}
+
+absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v1::Telemetry& telemetry) {
+  auto reject = [&](absl::Status s) {
+    ++stats_.rejected;
+    stats_.last_error = std::string(s.message());
+    return s;
+  };
+  if (!common::AllFinite(telemetry)) return reject(absl::InvalidArgumentError("non-finite telemetry"));
+  if (telemetry.has_odometry()) {
+    const auto& o = telemetry.odometry();
+    mapping::OdometrySample sample;
+    sample.stamp_s = Seconds(o.header().stamp());
+    sample.X_odom_base = {{o.pose().x(), o.pose().y()}, o.pose().yaw()};
+    if (absl::Status s = mapper_.AddOdometry(sample); !s.ok()) return reject(s);
+    ++stats_.odometry;
+    return std::optional<avs::v1::Transform2D>();
+  }
+  if (!telemetry.has_laser_scan()) return std::optional<avs::v1::Transform2D>();  // not for the map
+  const auto& l = telemetry.laser_scan();
+  mapping::LaserScanSample scan;
+  scan.stamp_s = Seconds(l.header().stamp());
+  scan.X_base_laser = {{l.sensor_pose().x(), l.sensor_pose().y()}, l.sensor_pose().yaw()};
+  scan.angle_min_rad = l.angle_min();
+  scan.angle_max_rad = l.angle_max();
+  scan.angle_increment_rad = l.angle_increment();
+  scan.range_min_m = l.range_min();
+  scan.range_max_m = l.range_max();
+  scan.ranges_m.assign(l.ranges().begin(), l.ranges().end());
+  absl::StatusOr<mapping::ScanUpdate> update = mapper_.AddScan(scan);
+  if (!update.ok()) return reject(update.status());
+  ++stats_.scans;
+  if (update->match.outcome == mapping::MatchOutcome::kMatched) ++stats_.scans_matched;
+  if (scan.stamp_s - last_refresh_s_ >= options_.place_map_period_s) {
+    if (absl::Status s = Refresh(scan.stamp_s); !s.ok()) stats_.last_error = std::string(s.message());
+  }
+  // The correction, when it changed enough and one is due.
+  const mapping::Pose2& X = update->map_to_odom.X_map_odom;
+  const double change = std::hypot(X.p.x - last_sent_.p.x, X.p.y - last_sent_.p.y) +
+                        std::abs(mapping::WrapAngle(X.yaw_rad - last_sent_.yaw_rad));
+  if (scan.stamp_s - last_correction_s_ >= options_.correction_period_s &&
+      (!sent_any_ || change >= options_.correction_min_change_m)) {
+    last_correction_s_ = scan.stamp_s;
+    last_sent_ = X;
+    sent_any_ = true;
+    avs::v1::Transform2D t;
+    *t.mutable_header()->mutable_stamp() = Stamp(scan.stamp_s);
+    t.mutable_header()->set_frame_id("map");
+    t.set_child_frame_id("odom");
+    *t.mutable_pose() = ToProto(X.p, X.yaw_rad);
+    return std::optional<avs::v1::Transform2D>(t);
+  }
+  return std::optional<avs::v1::Transform2D>();
+}
+
+absl::Status WorldModel::Refresh(double stamp_s) {
+  last_refresh_s_ = stamp_s;
+  std::optional<mapping::Pose2> robot = mapper_.LatestX_map_base();
+  if (!robot) return absl::FailedPreconditionError("no robot pose yet");
+  AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap, mapping::Costmap::Build(mapper_.grid(), options_.costmap));
+  absl::StatusOr<mapping::TravelCostMap> reach =
+      mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
+  AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
+  ++stats_.place_map_updates;
+  // The semantic model over the place map (no classifier evidence or detections yet: rooms
+  // are categorised by their connectivity and the priors).
+  semantics::PlaceMapDescription description;
+  for (const place_map::Room& room : places_.rooms()) description.rooms.push_back({room.id, {}, {}});
+  description.adjacency = places_.RoomAdjacency();
+  for (const place_map::Placeholder& h : places_.placeholders()) {
+    description.placeholders.push_back({h.id, h.room_id, h.door_probability, h.open_space_probability});
+  }
+  if (!description.rooms.empty()) {
+    absl::StatusOr<semantics::UpdateReport> report = semantics_.Update(description);
+    if (report.ok()) {
+      beliefs_ = semantics_.beliefs();
+    } else {
+      stats_.last_error = std::string(report.status().message());
+    }
+  }
+  Snapshot(stamp_s);
+  return absl::OkStatus();
+}
+
+void WorldModel::Snapshot(double stamp_s) {
+  avs::v1::PlaceMap m;
+  *m.mutable_header()->mutable_stamp() = Stamp(stamp_s);
+  m.mutable_header()->set_frame_id("map");
+  m.set_revision(stats_.place_map_updates);
+  for (const place_map::Place& p : places_.places()) {
+    auto* out = m.add_places();
+    out->set_id(static_cast<uint64_t>(p.id));
+    *out->mutable_pose() = ToProto(p.position);
+    out->set_room_id(static_cast<uint64_t>(p.room_id));
+  }
+  for (const place_map::PlacePath& p : places_.paths()) {
+    auto* out = m.add_paths();
+    out->set_from_place_id(static_cast<uint64_t>(p.a));
+    out->set_to_place_id(static_cast<uint64_t>(p.b));
+    out->set_length_m(p.length_m);
+  }
+  for (const place_map::Door& d : places_.doors()) {
+    auto* out = m.add_doors();
+    out->set_id(static_cast<uint64_t>(d.id));
+    *out->mutable_pose() = ToProto(d.center, d.crossing_yaw_rad);
+    out->set_width_m(d.width_m);
+    out->set_probability(d.probability);
+  }
+  const semantics::SemanticBeliefs* b = beliefs_ ? &*beliefs_ : nullptr;
+  auto categories = [&](const std::vector<double>& p, auto* field) {
+    for (size_t c = 0; b != nullptr && c < p.size() && c < b->categories.size(); ++c) {
+      auto* cp = field->Add();
+      cp->set_category(b->categories[c]);
+      cp->set_probability(p[c]);
+    }
+  };
+  for (const place_map::Room& r : places_.rooms()) {
+    auto* out = m.add_rooms();
+    out->set_id(static_cast<uint64_t>(r.id));
+    for (int64_t id : r.place_ids) out->add_place_ids(static_cast<uint64_t>(id));
+    if (b == nullptr) continue;
+    for (const semantics::RoomBelief& rb : b->rooms) {
+      if (rb.room_id != r.id) continue;
+      categories(rb.category, out->mutable_category());
+      for (size_t o = 0; o < rb.unsearched_object.size() && o < b->target_labels.size(); ++o) {
+        auto* ob = out->add_objects();
+        ob->set_label(b->target_labels[o]);
+        ob->set_probability(rb.unsearched_object[o]);
+      }
+    }
+  }
+  for (const place_map::Placeholder& h : places_.placeholders()) {
+    auto* out = m.add_placeholders();
+    out->set_id(static_cast<uint64_t>(h.id));
+    *out->mutable_pose() = ToProto(h.position);
+    out->set_place_id(static_cast<uint64_t>(h.place_id));
+    out->set_open_space_probability(h.open_space_probability);
+    out->set_door_probability(h.door_probability);
+    out->set_width_m(h.frontier_width_m);
+    if (b == nullptr) continue;
+    for (const semantics::PlaceholderBelief& pb : b->placeholders) {
+      if (pb.placeholder_id != h.id) continue;
+      out->set_new_room_probability(pb.new_room);
+      categories(pb.category, out->mutable_new_room_category());
+      for (size_t o = 0; o < pb.object.size() && o < b->target_labels.size(); ++o) {
+        auto* ob = out->add_objects();
+        ob->set_label(b->target_labels[o]);
+        ob->set_probability(pb.object[o]);
+      }
+    }
+  }
+  snapshot_ = std::move(m);
+}
+
+}  // namespace avs::offboard::world_model
