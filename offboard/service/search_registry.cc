@@ -97,6 +97,20 @@ absl::Status SearchRegistry::Append(const std::string& search_id, avs::v1::Searc
   return absl::OkStatus();
 }
 
+absl::Status SearchRegistry::SetProgress(const std::string& search_id, double trajectory_m, uint32_t views,
+                                         uint32_t decisions, const avs::v1::Detection* found) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = searches_.find(search_id);
+  if (it == searches_.end()) return absl::NotFoundError(absl::StrCat("unknown search '", search_id, "'"));
+  avs::v1::Search& search = it->second.search;
+  if (found != nullptr) *search.mutable_found() = *found;
+  if (IsTerminal(search.state())) return absl::OkStatus();
+  search.set_trajectory_m(trajectory_m);
+  search.set_views(views);
+  search.set_decisions(decisions);
+  return absl::OkStatus();
+}
+
 absl::Status SearchRegistry::Finish(const std::string& search_id, avs::v1::SearchState state,
                                     const google::protobuf::Timestamp& now) {
   if (!IsTerminal(state)) return absl::InvalidArgumentError("Finish needs a terminal state");

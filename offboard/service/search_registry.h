@@ -44,6 +44,10 @@ class SearchRegistry {
   // Ends a running search in a terminal `state`.
   absl::Status Finish(const std::string& search_id, avs::v1::SearchState state,
                       const google::protobuf::Timestamp& now);
+  // The executive's progress figures (Search.trajectory_m, views, decisions) and, on
+  // FOUND, the detection; ignored once the search has ended, except `found`.
+  absl::Status SetProgress(const std::string& search_id, double trajectory_m, uint32_t views, uint32_t decisions,
+                           const avs::v1::Detection* found = nullptr);
   // Ends every running search whose time limit has passed; returns their ids.
   std::vector<std::string> ExpireTimeouts(const google::protobuf::Timestamp& now);
   // Events with sequence >= `from_sequence`; waits until `deadline` if there are none.

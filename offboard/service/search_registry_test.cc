@@ -62,6 +62,25 @@ TEST(SearchRegistryTest, TimeoutsExpire) {
   EXPECT_EQ(registry.Get(s->search_id())->state(), avs::v1::SEARCH_STATE_TIMED_OUT);
 }
 
+TEST(SearchRegistryTest, ProgressIsRecordedUntilTheEndAndTheFindStays) {
+  SearchRegistry registry;
+  auto s = registry.Start(Request("r1"), At(0));
+  ASSERT_TRUE(s.ok());
+  ASSERT_TRUE(registry.SetProgress(s->search_id(), 12.5, 3, 7).ok());
+  auto got = registry.Get(s->search_id());
+  EXPECT_DOUBLE_EQ(got->trajectory_m(), 12.5);
+  EXPECT_EQ(got->views(), 3u);
+  EXPECT_EQ(got->decisions(), 7u);
+  ASSERT_TRUE(registry.Finish(s->search_id(), avs::v1::SEARCH_STATE_FOUND, At(5)).ok());
+  avs::v1::Detection found;
+  found.set_label("cereal_box");
+  ASSERT_TRUE(registry.SetProgress(s->search_id(), 99, 9, 9, &found).ok());
+  got = registry.Get(s->search_id());
+  EXPECT_DOUBLE_EQ(got->trajectory_m(), 12.5) << "figures freeze when the search ends";
+  EXPECT_EQ(got->found().label(), "cereal_box");
+  EXPECT_EQ(registry.SetProgress("search-99", 0, 0, 0).code(), absl::StatusCode::kNotFound);
+}
+
 TEST(SearchRegistryTest, UnknownIdIsNotFound) {
   SearchRegistry registry;
   EXPECT_EQ(registry.Get("nope").status().code(), absl::StatusCode::kNotFound);

@@ -56,6 +56,14 @@ grpc::Status SearchServiceImpl::StartSearch(grpc::ServerContext* context, const 
   absl::StatusOr<avs::v1::Search> search = searches_->Start(*request, NowTimestamp());
   if (!search.ok()) return ToGrpc(search.status());
   sessions_->SetActiveSearch(request->robot_id(), search->search_id());
+  if (starter_) {
+    absl::Status started = starter_(*search);
+    if (!started.ok()) {
+      (void)searches_->Finish(search->search_id(), avs::v1::SEARCH_STATE_FAILED, NowTimestamp());
+      sessions_->SetActiveSearch(request->robot_id(), "");
+      return ToGrpc(started);
+    }
+  }
   *response->mutable_search() = *search;
   return grpc::Status::OK;
 }

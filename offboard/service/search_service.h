@@ -23,11 +23,16 @@ struct SearchServiceOptions {
 // Returns the robot's place map (mapping lives elsewhere); NOT_FOUND if unknown.
 using PlaceMapProvider = std::function<absl::StatusOr<avs::v1::PlaceMap>(const std::string& robot_id)>;
 
+// Starts the search's executive once the search exists (RUNNING); an error ends the
+// search as FAILED and is the StartSearch call's status.
+using SearchStarter = std::function<absl::Status(const avs::v1::Search& search)>;
+
 class SearchServiceImpl final : public avs::v1::SearchService::Service {
  public:
   SearchServiceImpl(SessionRegistry* sessions, SearchRegistry* searches, SearchServiceOptions options);
 
   void SetPlaceMapProvider(PlaceMapProvider provider) { place_maps_ = std::move(provider); }
+  void SetSearchStarter(SearchStarter starter) { starter_ = std::move(starter); }
 
   grpc::Status StartSearch(grpc::ServerContext* context, const avs::v1::StartSearchRequest* request,
                            avs::v1::StartSearchResponse* response) override;
@@ -49,6 +54,7 @@ class SearchServiceImpl final : public avs::v1::SearchService::Service {
   SearchRegistry* const searches_;
   const SearchServiceOptions options_;
   PlaceMapProvider place_maps_;
+  SearchStarter starter_;
 };
 
 // absl::Status -> grpc::Status with the same code and message.

@@ -131,6 +131,12 @@ void SessionRegistry::OnMessage(const Connection& connection, const avs::v1::Con
         }
         return;
       }
+      case avs::v1::ConnectRequest::kCommandResult: {
+        session->results[message.command_result().command_id()] = message.command_result();
+        while (session->results.size() > kResultsKept) session->results.erase(session->results.begin());
+        acks_cv_.notify_all();
+        return;
+      }
       default:
         return;
     }
@@ -195,6 +201,19 @@ absl::StatusOr<avs::v1::CommandAck> SessionRegistry::SendCommand(const std::stri
         absl::StrCat("robot '", robot_id, "' did not acknowledge command ", *id, " in time"));
   }
   return absl::UnavailableError(absl::StrCat("robot '", robot_id, "' disconnected before acknowledging"));
+}
+
+absl::StatusOr<avs::v1::CommandResult> SessionRegistry::WaitResult(const std::string& robot_id,
+                                                                    uint64_t command_id, SteadyTime deadline) {
+  std::unique_lock<std::mutex> lock(mu_);
+  auto it = sessions_.find(robot_id);
+  if (it == sessions_.end()) return absl::NotFoundError(absl::StrCat("unknown robot '", robot_id, "'"));
+  Session& session = it->second;  // entries are never erased
+  if (!acks_cv_.wait_until(lock, deadline, [&] { return session.results.count(command_id) > 0; })) {
+    return absl::DeadlineExceededError(
+        absl::StrCat("robot '", robot_id, "' has not finished command ", command_id, " yet"));
+  }
+  return session.results.at(command_id);
 }
 
 absl::StatusOr<uint64_t> SessionRegistry::PostCommand(const std::string& robot_id, avs::v1::Command command) {

@@ -92,6 +92,13 @@ class SessionRegistry {
                                                   SteadyTime deadline);
   // Queues `command` without waiting; returns its id.
   absl::StatusOr<uint64_t> PostCommand(const std::string& robot_id, avs::v1::Command command);
+  // The robot's CommandResult for command `command_id`, waiting for it until
+  // `deadline`. Results are kept per robot (the newest kResultsKept) across
+  // reconnects, so a result that arrived before the call is returned at once.
+  // NOT_FOUND: unknown robot; DEADLINE_EXCEEDED: no result yet.
+  absl::StatusOr<avs::v1::CommandResult> WaitResult(const std::string& robot_id, uint64_t command_id,
+                                                    SteadyTime deadline);
+  static constexpr size_t kResultsKept = 256;
   // Queues any message to a live robot (e.g. map->odom corrections).
   absl::Status Post(const std::string& robot_id, avs::v1::ConnectResponse message);
 
@@ -110,6 +117,8 @@ class SessionRegistry {
     uint64_t last_sequence = 0;
     // Command id -> ack, once received. Erased by the waiter.
     std::map<uint64_t, std::optional<avs::v1::CommandAck>> pending_acks;
+    // Command id -> result, the newest kResultsKept.
+    std::map<uint64_t, avs::v1::CommandResult> results;
     // Latest robot clock reading (Hello or Heartbeat) and when it arrived, so
     // commands can be stamped on the robot's clock.
     google::protobuf::Timestamp robot_stamp;

@@ -61,6 +61,39 @@ TEST(SessionRegistryTest, CommandWaitsForItsAck) {
   EXPECT_EQ(ack->status(), avs::v1::ACK_STATUS_ACCEPTED);
 }
 
+TEST(SessionRegistryTest, CommandResultsAreKeptAndAwaited) {
+  SessionRegistry registry;
+  auto attached = registry.Attach(MakeHello("r1"), {});
+  ASSERT_TRUE(attached.ok());
+  avs::v1::Command stop;
+  stop.mutable_stop();
+  auto id = registry.PostCommand("r1", stop);
+  ASSERT_TRUE(id.ok());
+  const auto soon = [] { return std::chrono::steady_clock::now() + std::chrono::milliseconds(50); };
+  EXPECT_EQ(registry.WaitResult("r1", *id, soon()).status().code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(registry.WaitResult("nobody", *id, soon()).status().code(), absl::StatusCode::kNotFound);
+  std::thread robot([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    avs::v1::ConnectRequest result;
+    result.mutable_command_result()->set_command_id(*id);
+    result.mutable_command_result()->set_outcome(avs::v1::COMMAND_OUTCOME_SUCCEEDED);
+    registry.OnMessage(*attached->connection, result, {});
+  });
+  auto result = registry.WaitResult("r1", *id, std::chrono::steady_clock::now() + std::chrono::seconds(5));
+  robot.join();
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->outcome(), avs::v1::COMMAND_OUTCOME_SUCCEEDED);
+  // Still there for a second reader; only the newest kResultsKept are kept.
+  EXPECT_TRUE(registry.WaitResult("r1", *id, soon()).ok());
+  for (uint64_t k = 1; k <= SessionRegistry::kResultsKept; ++k) {
+    avs::v1::ConnectRequest later;
+    later.mutable_command_result()->set_command_id(*id + k);
+    registry.OnMessage(*attached->connection, later, {});
+  }
+  EXPECT_FALSE(registry.WaitResult("r1", *id, soon()).ok());
+  EXPECT_TRUE(registry.WaitResult("r1", *id + 1, soon()).ok());
+}
+
 TEST(SessionRegistryTest, CommandWithoutAckTimesOutAndUnknownRobotIsNotFound) {
   SessionRegistry registry;
   ASSERT_TRUE(registry.Attach(MakeHello("r1"), {}).ok());

@@ -99,13 +99,32 @@ void PrintEvent(const avs::v1::SearchEvent& e, bool json) {
       for (const auto& step : e.decision().plan().steps()) std::cout << "\n    " << step.text();
       break;
     }
-    case avs::v1::SearchEvent::kAction:
-      std::cout << "action " << avs::v1::ActionType_Name(e.action().action()) << " subject=" << e.action().subject_id();
+    case avs::v1::SearchEvent::kAction: {
+      const avs::v1::ActionEvent& a = e.action();
+      std::cout << "action " << avs::v1::ActionType_Name(a.action()) << " subject=" << a.subject_id();
+      if (a.command_id() != 0) std::cout << " command=" << a.command_id();
+      std::cout << (a.outcome() == avs::v1::COMMAND_OUTCOME_UNSPECIFIED ? " started"
+                                                                     : " " + avs::v1::CommandOutcome_Name(a.outcome()));
       break;
+    }
     case avs::v1::SearchEvent::kDetection:
-      std::cout << "detection " << e.detection().label() << " confidence=" << e.detection().confidence();
+      std::cout << absl::StrFormat("detection %s confidence=%.2f at (%.2f, %.2f, %.2f) %s view=%d",
+                                   e.detection().label(), e.detection().confidence(), e.detection().position().x(),
+                                   e.detection().position().y(), e.detection().position().z(),
+                                   e.detection().header().frame_id(), e.detection().view_id());
       break;
-    case avs::v1::SearchEvent::kBeliefs: std::cout << "beliefs (" << e.beliefs().rooms_size() << " rooms)"; break;
+    case avs::v1::SearchEvent::kBeliefs: {
+      std::cout << "beliefs: " << e.beliefs().rooms_size() << " rooms, " << e.beliefs().placeholders_size()
+                << " placeholders";
+      for (const auto& r : e.beliefs().rooms()) {
+        const avs::v1::CategoryProbability* best = nullptr;
+        for (const auto& c : r.category()) {
+          if (best == nullptr || c.probability() > best->probability()) best = &c;
+        }
+        if (best != nullptr) std::cout << absl::StrFormat("; room %d %s %.2f", r.id(), best->category(), best->probability());
+      }
+      break;
+    }
     default: std::cout << "(unknown event)"; break;
   }
   std::cout << std::endl;

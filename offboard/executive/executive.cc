@@ -1,0 +1,756 @@
+#include "offboard/executive/executive.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "offboard/mapping/path_planner.h"
+#include "offboard/views/target_distribution.h"
+
+namespace avs::offboard::executive {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double Wrap(double a) { return std::remainder(a, 2 * kPi); }
+
+avs::v1::ActionType ActionTypeOf(planner::SearchActionType type) {
+  switch (type) {
+    case planner::SearchActionType::kMove:
+      return avs::v1::ACTION_TYPE_MOVE;
+    case planner::SearchActionType::kExplore:
+      return avs::v1::ACTION_TYPE_EXPLORE;
+    case planner::SearchActionType::kCalculateViews:
+      return avs::v1::ACTION_TYPE_CALCULATE_VIEWS;
+    case planner::SearchActionType::kSearchObject:
+      return avs::v1::ACTION_TYPE_SEARCH_OBJECT;
+  }
+  return avs::v1::ACTION_TYPE_UNSPECIFIED;
+}
+
+uint64_t SubjectOf(const planner::SearchAction& a) {
+  switch (a.type) {
+    case planner::SearchActionType::kMove:
+      return static_cast<uint64_t>(a.to_place);
+    case planner::SearchActionType::kExplore:
+      return static_cast<uint64_t>(a.placeholder_id);
+    default:
+      return static_cast<uint64_t>(a.room_id >= 0 ? a.room_id : a.placeholder_id);
+  }
+}
+
+std::string ActionText(const planner::SearchAction& a) {
+  switch (a.type) {
+    case planner::SearchActionType::kMove:
+      return absl::StrFormat("MOVE place %d -> place %d (%.0f s)", a.from_place, a.to_place, a.cost_s);
+    case planner::SearchActionType::kExplore:
+      return absl::StrFormat("EXPLORE placeholder %d (%.0f s)", a.placeholder_id, a.cost_s);
+    case planner::SearchActionType::kCalculateViews:
+      return a.in_new_room() ? absl::StrFormat("CALCULATEVIEWS in the new room behind placeholder %d (%.0f s)",
+                                               a.placeholder_id, a.cost_s)
+                             : absl::StrFormat("CALCULATEVIEWS room %d (%.0f s)", a.room_id, a.cost_s);
+    case planner::SearchActionType::kSearchObject:
+      return a.in_new_room()
+                 ? absl::StrFormat("SEARCHOBJECT in the new room behind placeholder %d (%.0f s, p=%.2f)",
+                                   a.placeholder_id, a.cost_s, a.success_probability)
+                 : absl::StrFormat("SEARCHOBJECT room %d (%.0f s, p=%.2f)", a.room_id, a.cost_s,
+                                   a.success_probability);
+  }
+  return "?";
+}
+
+const avs::v1::Room* FindRoom(const avs::v1::PlaceMap& map, int64_t id) {
+  for (const auto& r : map.rooms()) {
+    if (static_cast<int64_t>(r.id()) == id) return &r;
+  }
+  return nullptr;
+}
+
+const avs::v1::Place* FindPlace(const avs::v1::PlaceMap& map, int64_t id) {
+  for (const auto& p : map.places()) {
+    if (static_cast<int64_t>(p.id()) == id) return &p;
+  }
+  return nullptr;
+}
+
+const avs::v1::Placeholder* FindPlaceholder(const avs::v1::PlaceMap& map, int64_t id) {
+  for (const auto& h : map.placeholders()) {
+    if (static_cast<int64_t>(h.id()) == id) return &h;
+  }
+  return nullptr;
+}
+
+// The room the robot is in: that of its nearest place.
+int64_t RobotRoom(const WorldSnapshot& snap) {
+  const int64_t place = NearestPlace(snap.place_map, snap.robot_x_m, snap.robot_y_m);
+  const avs::v1::Place* p = place >= 0 ? FindPlace(snap.place_map, place) : nullptr;
+  return p != nullptr ? static_cast<int64_t>(p->room_id()) : -1;
+}
+
+// The nearest placeholder by straight-line distance, skipping `excluded`.
+const avs::v1::Placeholder* NearestPlaceholder(const WorldSnapshot& snap, const std::vector<int64_t>& excluded,
+                                               double* distance_m) {
+  const avs::v1::Placeholder* next = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& h : snap.place_map.placeholders()) {
+    if (std::count(excluded.begin(), excluded.end(), static_cast<int64_t>(h.id())) > 0) continue;
+    const double d = std::hypot(h.pose().x() - snap.robot_x_m, h.pose().y() - snap.robot_y_m);
+    if (d < best) best = d, next = &h;
+  }
+  *distance_m = best;
+  return next;
+}
+
+}  // namespace
+
+avs::v1::Plan PlanToProto(const planner::SearchPlan& plan) {
+  avs::v1::Plan out;
+  out.set_cost_s(plan.cost_s);
+  out.set_success_probability(plan.probability);
+  out.set_objective_s(plan.objective);
+  for (const planner::SearchAssumption& a : plan.assumptions) {
+    avs::v1::PlanStep* step = out.add_steps();
+    step->set_probability(a.probability);
+    step->set_value(a.type == planner::AssumptionType::kRoomCategory || a.type == planner::AssumptionType::kNewRoom
+                        ? a.category_name
+                        : plan.target_label);
+    switch (a.type) {
+      case planner::AssumptionType::kRoomCategory:
+        step->set_action(avs::v1::ACTION_TYPE_ASSUME_CATEGORY);
+        step->set_subject_id(static_cast<uint64_t>(a.room_id));
+        step->set_text(absl::StrFormat("assume room %d is a %s (p=%.2f)", a.room_id, a.category_name, a.probability));
+        break;
+      case planner::AssumptionType::kTargetInRoom:
+        step->set_action(avs::v1::ACTION_TYPE_ASSUME_OBJECT);
+        step->set_subject_id(static_cast<uint64_t>(a.room_id));
+        step->set_text(absl::StrFormat("assume the %s is in room %d (p=%.2f)", plan.target_label, a.room_id,
+                                       a.probability));
+        break;
+      case planner::AssumptionType::kNewRoom:
+        step->set_action(avs::v1::ACTION_TYPE_ASSUME_NEW_ROOM);
+        step->set_subject_id(static_cast<uint64_t>(a.placeholder_id));
+        step->set_text(absl::StrFormat("assume a new %s behind placeholder %d (p=%.2f)", a.category_name,
+                                       a.placeholder_id, a.probability));
+        break;
+      case planner::AssumptionType::kTargetInNewRoom:
+        step->set_action(avs::v1::ACTION_TYPE_ASSUME_OBJECT);
+        step->set_subject_id(static_cast<uint64_t>(a.placeholder_id));
+        step->set_text(absl::StrFormat("assume the %s is in the new room behind placeholder %d (p=%.2f)",
+                                       plan.target_label, a.placeholder_id, a.probability));
+        break;
+    }
+  }
+  for (const planner::SearchAction& a : plan.actions) {
+    avs::v1::PlanStep* step = out.add_steps();
+    step->set_action(ActionTypeOf(a.type));
+    step->set_subject_id(SubjectOf(a));
+    step->set_cost_s(a.cost_s);
+    step->set_probability(a.success_probability);
+    step->set_text(ActionText(a));
+  }
+  return out;
+}
+
+SearchExecutive::SearchExecutive(avs::v1::Search search, knowledge::Knowledge knowledge, SearchEnvironment* env,
+                                 ExecutiveOptions options)
+    : search_(std::move(search)), knowledge_(std::move(knowledge)), env_(env), options_(std::move(options)) {}
+
+int SearchExecutive::decisions() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return decisions_;
+}
+int SearchExecutive::views() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return views_;
+}
+double SearchExecutive::trajectory_m() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return trajectory_m_;
+}
+
+bool SearchExecutive::Found() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return found_.has_value();
+}
+
+void SearchExecutive::OnDetection(const avs::v1::Detection& detection) {
+  if (detection.label() != search_.target_label() || detection.confidence() < options_.detection_min_confidence) {
+    return;
+  }
+  bool first = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!found_) found_ = detection, first = true;
+  }
+  if (first) {
+    avs::v1::SearchEvent e;
+    *e.mutable_detection() = detection;
+    env_->Emit(std::move(e));
+  }
+}
+
+SearchOutcome SearchExecutive::Run() {
+  const avs::v1::SearchMethod method = search_.method();
+  if (method == avs::v1::SEARCH_METHOD_UNINFORMED) return RunUninformed();
+  if (method == avs::v1::SEARCH_METHOD_FRONTIER) return RunFrontier();
+  return RunInformed();
+}
+
+SearchOutcome SearchExecutive::Finish(avs::v1::SearchState state, std::string reason) {
+  SearchOutcome out;
+  out.state = state;
+  out.reason = std::move(reason);
+  std::lock_guard<std::mutex> lock(mu_);
+  out.found = found_;
+  out.decisions = decisions_;
+  out.views = views_;
+  out.trajectory_m = trajectory_m_;
+  if (found_) out.state = avs::v1::SEARCH_STATE_FOUND;
+  return out;
+}
+
+// ---- events ----------------------------------------------------------------------------
+
+void SearchExecutive::EmitDecision(const planner::ReplanResult& result) {
+  avs::v1::SearchEvent e;
+  avs::v1::Decision* d = e.mutable_decision();
+  *d->mutable_plan() = PlanToProto(result.plan);
+  std::string trigger = planner::ReplanReasonName(result.reason);
+  if (!result.detail.empty()) absl::StrAppend(&trigger, ": ", result.detail);
+  absl::StrAppend(&trigger, ". ", result.plan.Explain());
+  d->set_trigger(std::move(trigger));
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++decisions_;
+  }
+  env_->Emit(std::move(e));
+}
+
+void SearchExecutive::EmitNote(const std::string& trigger) {
+  avs::v1::SearchEvent e;
+  e.mutable_decision()->set_trigger(trigger);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++decisions_;
+  }
+  env_->Emit(std::move(e));
+}
+
+void SearchExecutive::EmitAction(avs::v1::ActionType type, uint64_t subject, uint64_t command_id,
+                                 avs::v1::CommandOutcome outcome) {
+  avs::v1::SearchEvent e;
+  e.mutable_action()->set_action(type);
+  e.mutable_action()->set_subject_id(subject);
+  e.mutable_action()->set_command_id(command_id);
+  e.mutable_action()->set_outcome(outcome);
+  env_->Emit(std::move(e));
+}
+
+void SearchExecutive::EmitBeliefs(const avs::v1::PlaceMap& map) {
+  if (map.revision() == last_beliefs_revision_) return;
+  last_beliefs_revision_ = map.revision();
+  avs::v1::SearchEvent e;
+  *e.mutable_beliefs() = map;
+  env_->Emit(std::move(e));
+}
+
+void SearchExecutive::NoteRobot(const WorldSnapshot& snap) {
+  if (have_last_) {
+    const double d = std::hypot(snap.robot_x_m - last_x_, snap.robot_y_m - last_y_);
+    std::lock_guard<std::mutex> lock(mu_);
+    trajectory_m_ += d;
+  }
+  last_x_ = snap.robot_x_m;
+  last_y_ = snap.robot_y_m;
+  have_last_ = true;
+}
+
+// ---- world -----------------------------------------------------------------------------
+
+absl::StatusOr<WorldSnapshot> SearchExecutive::WaitForMap() {
+  const double deadline = env_->NowS() + options_.wait_for_map_s;
+  absl::Status last = absl::FailedPreconditionError("no telemetry from the robot yet");
+  while (env_->NowS() < deadline && !env_->Ended()) {
+    absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+    if (snap.ok() && snap->place_map.places_size() > 0) return snap;
+    if (!snap.ok()) last = snap.status();
+    env_->Sleep(0.1);
+  }
+  return absl::DeadlineExceededError(
+      absl::StrCat("the robot's place map has no place after ", options_.wait_for_map_s, " s (", last.message(), ")"));
+}
+
+absl::StatusOr<planner::ObjectSearchWorld> SearchExecutive::BuildWorld(const WorldSnapshot& snap) const {
+  SearchWorldInput in;
+  in.place_map = &snap.place_map;
+  in.knowledge = &knowledge_;
+  in.target_label = search_.target_label();
+  in.robot_x_m = snap.robot_x_m;
+  in.robot_y_m = snap.robot_y_m;
+  in.rooms = &rooms_;
+  in.excluded_placeholders = &abandoned_placeholders_;
+  SearchWorldOptions o = options_.world;
+  o.uniform_categories = o.uniform_categories || search_.method() == avs::v1::SEARCH_METHOD_UNINFORMED;
+  return BuildSearchWorld(in, o);
+}
+
+double SearchExecutive::RoomTargetProbability(int64_t room_id) const {
+  // p(target in the unsearched part of the room) = Σ_c p(C_r = c) (1 − (1 − P_exists(c))^(1−β)),
+  // eq. (2) marginalised over the room's category.
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+  if (!snap.ok()) return 0.0;
+  const avs::v1::Room* room = FindRoom(snap->place_map, room_id);
+  const int target = knowledge_.FindObject(search_.target_label());
+  if (room == nullptr || target < 0) return 0.0;
+  auto it = rooms_.find(room_id);
+  const double beta = it != rooms_.end() ? it->second.searched_fraction : 0.0;
+  double p = 0.0, sum = 0.0;
+  for (const auto& c : room->category()) {
+    const int ci = knowledge_.FindCategory(c.category());
+    if (ci < 0) continue;
+    p += c.probability() * planner::UnsearchedPresence(knowledge_.objects[target].presence[ci], beta);
+    sum += c.probability();
+  }
+  return sum > 0 ? std::clamp(p / sum, 0.0, 1.0) : 0.0;
+}
+
+// ---- commands --------------------------------------------------------------------------
+
+SearchExecutive::Drive SearchExecutive::RunCommand(avs::v1::Command command, double timeout_s,
+                                                    const std::function<bool(const WorldSnapshot&)>& poll,
+                                                    avs::v1::CommandResult* result) {
+  const avs::v1::ActionType type =
+      command.has_process_view() ? avs::v1::ACTION_TYPE_PROCESS_VIEW : avs::v1::ACTION_TYPE_MOVE;
+  const uint64_t subject = command.has_process_view() ? command.process_view().view_id() : 0;
+  absl::StatusOr<uint64_t> id = env_->Send(std::move(command));
+  if (!id.ok()) {
+    EmitNote(absl::StrCat("command not taken: ", id.status().message()));
+    return Drive::kFailed;
+  }
+  const double deadline = env_->NowS() + timeout_s;
+  while (true) {
+    const double now = env_->NowS();
+    absl::StatusOr<avs::v1::CommandResult> r =
+        env_->WaitResult(*id, std::max(0.0, std::min(deadline - now, options_.world_poll_s)));
+    if (r.ok()) {
+      if (result != nullptr) *result = *r;
+      EmitAction(type, subject, *id, r->outcome());
+      return r->outcome() == avs::v1::COMMAND_OUTCOME_SUCCEEDED ? Drive::kReached : Drive::kFailed;
+    }
+    if (r.status().code() != absl::StatusCode::kDeadlineExceeded) {
+      EmitNote(absl::StrCat("lost track of command ", *id, ": ", r.status().message()));
+      return Drive::kFailed;
+    }
+    const bool ended = env_->Ended() || Found();
+    if (ended || env_->NowS() >= deadline) {
+      avs::v1::Command stop;
+      stop.mutable_stop();
+      (void)env_->Send(std::move(stop));
+      EmitAction(type, subject, *id, avs::v1::COMMAND_OUTCOME_PREEMPTED);
+      if (!ended) EmitNote(absl::StrFormat("command %d took longer than %.0f s: stopped", *id, timeout_s));
+      return ended ? Drive::kEnded : Drive::kFailed;
+    }
+    absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+    if (snap.ok()) {
+      NoteRobot(*snap);
+      if (poll && poll(*snap)) {
+        EmitAction(type, subject, *id, avs::v1::COMMAND_OUTCOME_PREEMPTED);
+        return Drive::kPreempted;  // the next command preempts this one on the robot
+      }
+    }
+  }
+}
+
+SearchExecutive::Drive SearchExecutive::DriveTo(double x, double y, std::optional<double> yaw,
+                                                 const std::function<bool(const WorldSnapshot&)>& poll) {
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(true);
+  if (!snap.ok() || snap->costmap == nullptr) return Drive::kFailed;
+  NoteRobot(*snap);
+  mapping::PlannerOptions po;
+  po.max_speed_mps = options_.drive_speed_mps;
+  po.goal_tolerance_m = options_.goal_tolerance_m;
+  absl::StatusOr<mapping::Path> path =
+      mapping::PlanPath(*snap->costmap, {snap->robot_x_m, snap->robot_y_m}, snap->robot_yaw_rad, {x, y}, po);
+  avs::v1::Command command;
+  avs::v1::FollowPath* follow = command.mutable_follow_path();
+  if (path.ok()) {
+    for (size_t i = 1; i < path->waypoints.size(); ++i) {
+      auto* w = follow->add_waypoints();
+      w->set_x(path->waypoints[i].x);
+      w->set_y(path->waypoints[i].y);
+    }
+  }
+  if (follow->waypoints_size() == 0) {
+    if (!path.ok() && std::hypot(x - snap->robot_x_m, y - snap->robot_y_m) > options_.goal_tolerance_m) {
+      EmitNote(absl::StrFormat("no path to (%.2f, %.2f): %s", x, y, std::string(path.status().message())));
+      return Drive::kFailed;
+    }
+    auto* w = follow->add_waypoints();  // here already: at most a turn
+    w->set_x(snap->robot_x_m);
+    w->set_y(snap->robot_y_m);
+  }
+  if (yaw) {
+    follow->mutable_waypoints(follow->waypoints_size() - 1)->set_yaw(*yaw);
+    follow->set_align_yaw(true);
+  }
+  *follow->mutable_map_to_odom() = snap->map_to_odom;
+  follow->set_max_speed_mps(options_.drive_speed_mps);
+  follow->set_goal_tolerance_m(options_.goal_tolerance_m);
+  const double expected_s = path.ok() ? path->time_s : 2 * kPi / options_.turn_rate_radps;
+  return RunCommand(std::move(command), 3 * expected_s + 20.0, poll, nullptr);
+}
+
+SearchExecutive::Drive SearchExecutive::LookAround() {
+  for (int k = 1; k <= options_.look_around_turns; ++k) {
+    absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+    if (!snap.ok()) return Drive::kFailed;
+    const double yaw = Wrap(snap->robot_yaw_rad + 2 * kPi / options_.look_around_turns);
+    const Drive d = DriveTo(snap->robot_x_m, snap->robot_y_m, yaw);
+    if (d != Drive::kReached) return d;
+  }
+  return Drive::kReached;
+}
+
+absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint64_t view_id) {
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+  if (!snap.ok()) return snap.status();
+  avs::v1::Command command;
+  avs::v1::ProcessView* pv = command.mutable_process_view();
+  pv->set_view_id(view_id);
+  // The robot stands where the camera should be and faces the view; the pan-tilt unit adds
+  // the tilt (the camera's offset on the robot is small against the 2 m detection range).
+  pv->mutable_pose()->set_x(view.x_m);
+  pv->mutable_pose()->set_y(view.y_m);
+  pv->mutable_pose()->set_yaw(view.yaw_rad);
+  *pv->mutable_map_to_odom() = snap->map_to_odom;
+  pv->set_pan_rad(0.0);
+  pv->set_tilt_rad(view.tilt_rad);
+  pv->add_labels(search_.target_label());
+  const double travel = std::hypot(view.x_m - snap->robot_x_m, view.y_m - snap->robot_y_m) / options_.drive_speed_mps;
+  avs::v1::CommandResult result;
+  const Drive d = RunCommand(std::move(command), 3 * travel + 30.0 + 3 * options_.view_process_s, nullptr, &result);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++views_;
+  }
+  if (d == Drive::kEnded) return absl::CancelledError("the search ended");
+  if (d != Drive::kReached) return absl::AbortedError(absl::StrCat("view ", view_id, " was not processed"));
+  for (const avs::v1::Detection& det : result.detections()) {
+    avs::v1::SearchEvent e;
+    *e.mutable_detection() = det;
+    env_->Emit(std::move(e));
+    if (det.label() == search_.target_label() && det.confidence() >= options_.detection_min_confidence) {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!found_) found_ = det;
+    }
+  }
+  return Found();
+}
+
+// ---- CALCULATEVIEWS and SEARCHOBJECT ---------------------------------------------------
+
+absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapshot& snap) {
+  absl::StatusOr<RoomGeometry> geometry = env_->RoomGeometryOf(room_id);
+  if (!geometry.ok()) return geometry.status();
+  if (geometry->tree == nullptr) return absl::FailedPreconditionError(absl::StrCat("room ", room_id, ": no OctoMap"));
+  const double p = RoomTargetProbability(room_id);
+  absl::StatusOr<views::TargetDistribution> dist =
+      views::SpreadObjectProbability(*geometry->tree, geometry->bounds, std::max(p, 1e-9));
+  if (!dist.ok()) return dist.status();
+  std::shared_ptr<const mapping::Costmap> costmap = snap.costmap;
+  if (costmap == nullptr) {
+    absl::StatusOr<WorldSnapshot> with = env_->Snapshot(true);
+    if (!with.ok()) return with.status();
+    costmap = with->costmap;
+  }
+  const views::RoomBounds bounds = geometry->bounds;
+  views::ReachableFn reachable = [&](double x, double y) {
+    return bounds.ContainsXY(x, y) && costmap->Traversable(costmap->CellAt({x, y}));
+  };
+  const double speed = options_.drive_speed_mps, turn = options_.turn_rate_radps;
+  views::TravelCostFn travel = [speed, turn](const views::Pose2& a, const views::Pose2& b) {
+    return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) / speed + std::abs(Wrap(b.yaw_rad - a.yaw_rad)) / turn;
+  };
+  views::ViewPlannerOptions vo = options_.views;
+  vo.greedy.processing_time_s = options_.view_process_s;
+  absl::StatusOr<views::ViewPlanResult> plan =
+      views::PlanViews(*geometry->tree, *dist, bounds, {snap.robot_x_m, snap.robot_y_m, snap.robot_yaw_rad}, reachable,
+                       travel, vo);
+  if (!plan.ok()) return plan.status();
+  RoomViews rv;
+  rv.tree = geometry->tree;
+  rv.covered_fraction = plan->plan.covered_fraction;
+  for (const views::PlannedView& v : plan->plan.views) {
+    rv.views.push_back(v.view);
+    rv.gains.push_back(v.gain);
+  }
+  rv.distribution = std::move(*dist);
+  RoomRecord& rec = rooms_[room_id];
+  rec.views_calculated = true;
+  rec.search_s = plan->plan.total_cost_s;
+  rec.search_success_probability = rv.covered_fraction * options_.detector_recall;
+  EmitNote(absl::StrFormat("CALCULATEVIEWS room %d: %d views of %d candidates cover %.0f%% of where the %s may be "
+                           "(p=%.2f in the room), %.0f s to process",
+                           room_id, static_cast<int>(rv.views.size()), plan->num_candidates,
+                           100 * rv.covered_fraction, search_.target_label(), p, rec.search_s));
+  room_views_[room_id] = std::move(rv);
+  return absl::OkStatus();
+}
+
+void SearchExecutive::ApplyMiss(int64_t room_id, const views::View& view) {
+  auto it = room_views_.find(room_id);
+  if (it == room_views_.end() || !it->second.distribution || it->second.tree == nullptr) return;
+  absl::StatusOr<views::MissUpdate> update =
+      views::ApplyMissedView(*it->second.tree, view, options_.views.camera, options_.sensor, &*it->second.distribution);
+  if (update.ok()) rooms_[room_id].searched_fraction = update->beta;
+}
+
+absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner,
+                                                 bool greedy_order) {
+  auto it = room_views_.find(room_id);
+  if (it == room_views_.end() || it->second.views.empty()) {
+    rooms_[room_id].exhausted = true;
+    EmitNote(absl::StrCat("SEARCHOBJECT room ", room_id, ": no views to process"));
+    return false;
+  }
+  const RoomViews& rv = it->second;
+  const uint64_t base_id = next_view_id_;
+  next_view_id_ += rv.views.size();
+  const int n = static_cast<int>(rv.views.size());
+  if (greedy_order || planner == nullptr) {
+    // The uninformed baseline: every view in the greedy order.
+    for (int k = 0; k < n && !env_->Ended(); ++k) {
+      absl::StatusOr<bool> seen = ProcessView(rv.views[k], base_id + k);
+      if (!seen.ok() && seen.status().code() == absl::StatusCode::kCancelled) return seen.status();
+      if (seen.ok() && *seen) return true;
+      ApplyMiss(room_id, rv.views[k]);
+    }
+    rooms_[room_id].exhausted = true;
+    return false;
+  }
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+  if (!snap.ok()) return snap.status();
+  const double p_room = RoomTargetProbability(room_id);
+  planner::ViewSearchProblem problem;
+  const double speed = options_.drive_speed_mps, turn = options_.turn_rate_radps;
+  auto travel = [&](double x0, double y0, double yaw0, const views::View& b) {
+    return std::hypot(b.x_m - x0, b.y_m - y0) / speed + std::abs(Wrap(b.yaw_rad - yaw0)) / turn;
+  };
+  for (int k = 0; k < n; ++k) {
+    planner::CandidateView v;
+    v.id = static_cast<int64_t>(base_id + k);
+    v.probability = std::clamp(p_room * rv.gains[k], 0.0, 1.0);
+    v.detection_probability = options_.detector_recall;
+    v.process_s = options_.view_process_s;
+    problem.views.push_back(v);
+    problem.travel_from_robot_s.push_back(travel(snap->robot_x_m, snap->robot_y_m, snap->robot_yaw_rad, rv.views[k]));
+  }
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      problem.travel_between_s.push_back(a == b ? 0.0
+                                                : travel(rv.views[a].x_m, rv.views[a].y_m, rv.views[a].yaw_rad,
+                                                         rv.views[b]));
+    }
+  }
+  absl::StatusOr<planner::ViewDecision> decision = planner->BeginRoomSearch(problem);
+  if (!decision.ok()) return decision.status();
+  while (decision->type == planner::ViewDecisionType::kProcessView) {
+    if (env_->Ended()) return absl::CancelledError("the search ended");
+    const int k = static_cast<int>(decision->view_id - static_cast<int64_t>(base_id));
+    EmitNote(absl::StrFormat("contingent session, room %d: PROCESSVIEW %d next (p(target in the views)=%.2f, "
+                             "expected %.0f s to find it with p=%.2f)",
+                             room_id, decision->view_id, decision->room_probability, decision->expected_time_s,
+                             decision->found_probability));
+    absl::StatusOr<bool> seen = ProcessView(rv.views[k], static_cast<uint64_t>(decision->view_id));
+    if (!seen.ok() && seen.status().code() == absl::StatusCode::kCancelled) return seen.status();
+    const bool detected = seen.ok() && *seen;
+    if (!detected) ApplyMiss(room_id, rv.views[k]);
+    decision = planner->OnViewProcessed(decision->view_id, detected);
+    if (!decision.ok()) return decision.status();
+  }
+  const bool found = decision->type == planner::ViewDecisionType::kFound || Found();
+  if (!found) {
+    rooms_[room_id].exhausted = true;
+    const char* why = decision->type == planner::ViewDecisionType::kGiveUp       ? "leaving is better than looking on"
+                      : decision->type == planner::ViewDecisionType::kRoomUnlikely ? "the target is unlikely here now"
+                                                                                  : "every view was looked at";
+    EmitNote(absl::StrFormat("room %d searched without the %s: %s (β=%.2f)", room_id, search_.target_label(), why,
+                             rooms_[room_id].searched_fraction));
+  }
+  return found;
+}
+
+// ---- strategies ------------------------------------------------------------------------
+
+SearchOutcome SearchExecutive::RunInformed() {
+  absl::StatusOr<WorldSnapshot> snap = WaitForMap();
+  if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
+  NoteRobot(*snap);
+  EmitBeliefs(snap->place_map);
+  planner::SwitchingPlanner planner(options_.planner);
+  absl::StatusOr<planner::ObjectSearchWorld> world = BuildWorld(*snap);
+  if (!world.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(world.status().message()));
+  absl::StatusOr<planner::ReplanResult> result = planner.Start(*world);
+  if (!result.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(result.status().message()));
+  EmitDecision(*result);
+  int failures = 0;
+  for (int step = 0; step < options_.max_decisions; ++step) {
+    if (env_->Ended()) return Finish(avs::v1::SEARCH_STATE_CANCELLED, "ended from outside");
+    if (Found() || result->target_found) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+    const planner::SearchPlan& plan = result->plan;
+    if (plan.give_up || plan.actions.empty()) {
+      return Finish(avs::v1::SEARCH_STATE_EXHAUSTED, "no plan is worth more than giving up: " + plan.Explain());
+    }
+    const planner::SearchAction action = plan.actions[0];
+    EmitAction(ActionTypeOf(action.type), SubjectOf(action), 0, avs::v1::COMMAND_OUTCOME_UNSPECIFIED);
+    bool ok = false;
+    bool preempted = false;
+    // While driving: world updates may break the plan's assumptions or change the map.
+    planner::ReplanResult polled;
+    auto poll = [&](const WorldSnapshot& s) {
+      EmitBeliefs(s.place_map);
+      absl::StatusOr<planner::ObjectSearchWorld> w = BuildWorld(s);
+      if (!w.ok()) return false;
+      absl::StatusOr<planner::ReplanResult> r = planner.OnWorldUpdated(*w);
+      if (!r.ok() || !r->replanned) return false;
+      EmitDecision(*r);
+      if (!r->plan_changed) return false;
+      polled = *r;
+      return true;
+    };
+    absl::StatusOr<WorldSnapshot> now = env_->Snapshot(true);
+    if (!now.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(now.status().message()));
+    switch (action.type) {
+      case planner::SearchActionType::kMove: {
+        const avs::v1::Place* to = FindPlace(now->place_map, action.to_place);
+        if (to == nullptr) break;
+        const Drive d = DriveTo(to->pose().x(), to->pose().y(), std::nullopt, poll);
+        ok = d == Drive::kReached;
+        preempted = d == Drive::kPreempted;
+        break;
+      }
+      case planner::SearchActionType::kExplore: {
+        const avs::v1::Placeholder* h = FindPlaceholder(now->place_map, action.placeholder_id);
+        if (h == nullptr) break;
+        const Drive d = DriveTo(h->pose().x(), h->pose().y(), std::nullopt, poll);
+        ok = d == Drive::kReached;
+        preempted = d == Drive::kPreempted;
+        if (!ok && !preempted) abandoned_placeholders_.push_back(action.placeholder_id);
+        break;
+      }
+      case planner::SearchActionType::kCalculateViews: {
+        if (action.in_new_room()) break;  // the world changes once the robot is in it
+        const Drive d = LookAround();
+        if (d == Drive::kEnded) continue;
+        absl::StatusOr<WorldSnapshot> after = env_->Snapshot(true);
+        absl::Status s = after.ok() ? CalculateViews(action.room_id, *after) : after.status();
+        if (!s.ok()) {
+          EmitNote(absl::StrCat("CALCULATEVIEWS room ", action.room_id, " failed: ", s.message()));
+          RoomRecord& rec = rooms_[action.room_id];
+          rec.views_calculated = true;
+          rec.exhausted = true;  // nothing to look at: do not plan to search it
+        }
+        ok = s.ok();
+        break;
+      }
+      case planner::SearchActionType::kSearchObject: {
+        absl::StatusOr<bool> found = SearchRoom(action.room_id, &planner, /*greedy_order=*/false);
+        if (!found.ok() && found.status().code() == absl::StatusCode::kCancelled) continue;
+        ok = found.ok();
+        if (found.ok() && *found) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+        break;
+      }
+    }
+    if (preempted) {
+      result = polled;
+      failures = 0;
+      continue;
+    }
+    failures = ok ? 0 : failures + 1;
+    if (failures >= options_.max_consecutive_failures) {
+      return Finish(avs::v1::SEARCH_STATE_FAILED,
+                    absl::StrCat(failures, " actions in a row failed; the last: ", ActionText(action)));
+    }
+    absl::StatusOr<WorldSnapshot> after = env_->Snapshot(false);
+    if (!after.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(after.status().message()));
+    NoteRobot(*after);
+    EmitBeliefs(after->place_map);
+    world = BuildWorld(*after);
+    if (!world.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(world.status().message()));
+    result = planner.OnActionEnded(*world, ok);
+    if (!result.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(result.status().message()));
+    EmitDecision(*result);
+  }
+  return Finish(avs::v1::SEARCH_STATE_FAILED, absl::StrCat("no end after ", options_.max_decisions, " decisions"));
+}
+
+SearchOutcome SearchExecutive::ExploreLoop(const std::string& name,
+                                           const std::function<bool(const WorldSnapshot&)>& here) {
+  absl::StatusOr<WorldSnapshot> snap = WaitForMap();
+  if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
+  int failures = 0;
+  for (int step = 0; step < options_.max_decisions; ++step) {
+    if (env_->Ended()) return Finish(avs::v1::SEARCH_STATE_CANCELLED, "ended from outside");
+    if (Found()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+    snap = env_->Snapshot(false);
+    if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
+    NoteRobot(*snap);
+    if (here(*snap)) continue;
+    if (Found()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+    snap = env_->Snapshot(false);
+    if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
+    // Then the nearest placeholder (straight-line distance: no semantics, no travel model).
+    double best = 0;
+    const avs::v1::Placeholder* next = NearestPlaceholder(*snap, abandoned_placeholders_, &best);
+    if (next == nullptr) return Finish(avs::v1::SEARCH_STATE_EXHAUSTED, "no placeholder left");
+    const int64_t id = static_cast<int64_t>(next->id());
+    EmitNote(absl::StrFormat("%s: exploring the nearest placeholder %d (%.1f m)", name, id, best));
+    EmitAction(avs::v1::ACTION_TYPE_EXPLORE, static_cast<uint64_t>(id), 0, avs::v1::COMMAND_OUTCOME_UNSPECIFIED);
+    const Drive d = DriveTo(next->pose().x(), next->pose().y(), std::nullopt);
+    if (d != Drive::kReached && d != Drive::kEnded) {
+      abandoned_placeholders_.push_back(id);
+      if (++failures >= options_.max_consecutive_failures) {
+        return Finish(avs::v1::SEARCH_STATE_FAILED, absl::StrCat(failures, " placeholders in a row unreachable"));
+      }
+    } else {
+      failures = 0;
+    }
+  }
+  return Finish(avs::v1::SEARCH_STATE_FAILED, absl::StrCat("no end after ", options_.max_decisions, " decisions"));
+}
+
+SearchOutcome SearchExecutive::RunUninformed() {
+  // Search the room the robot is in, if it has not been searched yet; then explore.
+  return ExploreLoop("uninformed", [this](const WorldSnapshot& snap) {
+    const int64_t room = RobotRoom(snap);
+    if (room <= 0 || rooms_[room].exhausted) return false;
+    EmitNote(absl::StrCat("uninformed: searching room ", room, ", the room the robot is in"));
+    if (LookAround() == Drive::kEnded) return true;
+    absl::StatusOr<WorldSnapshot> after = env_->Snapshot(true);
+    absl::Status s = after.ok() ? CalculateViews(room, *after) : after.status();
+    if (!s.ok()) EmitNote(absl::StrCat("CALCULATEVIEWS room ", room, " failed: ", s.message()));
+    (void)SearchRoom(room, nullptr, /*greedy_order=*/true);
+    rooms_[room].exhausted = true;
+    return true;
+  });
+}
+
+SearchOutcome SearchExecutive::RunFrontier() {
+  // Look around wherever the robot gets to: PROCESSVIEW at four headings (the camera's 45°
+  // out to 2 m each); then on to the nearest frontier.
+  return ExploreLoop("frontier", [this](const WorldSnapshot& snap) {
+    for (int k = 0; k < 4 && !Found() && !env_->Ended(); ++k) {
+      views::View v;
+      v.x_m = snap.robot_x_m;
+      v.y_m = snap.robot_y_m;
+      v.yaw_rad = Wrap(snap.robot_yaw_rad + k * kPi / 2);
+      v.tilt_rad = -0.3;
+      (void)ProcessView(v, next_view_id_++);
+    }
+    return false;
+  });
+}
+
+}  // namespace avs::offboard::executive

@@ -1,0 +1,198 @@
+// The search executive (DESIGN.md §3 step 7; paper §VII): runs one object search on one
+// robot from start to end — found (a detection of the target confirmed), exhausted (nothing
+// left worth searching), cancelled, timed out, or failed — and streams a SearchEvent for every
+// decision with its reason, every action's start and end, every detection, and the beliefs.
+//
+// Strategies (avs.v1.SearchMethod):
+//   INFORMED    ours, the paper's: the switching planner (offboard/planner/switching_planner.h).
+//               Each plan's first action is executed:
+//                 MOVE(a→b)          drive to place b (a grid path, FollowPath);
+//                 EXPLORE(h)         drive to placeholder h and a little past it;
+//                 CALCULATEVIEWS(r)  look around (turn in place so the fixed depth camera maps
+//                                    the room in 3-D), then CALCULATEVIEWS on the room's
+//                                    OctoMap (offboard/views/view_planner.h, eq. 4);
+//                 SEARCHOBJECT(r)    the contingent session: the view POMDP orders PROCESSVIEW
+//                                    commands; after a view without the target the covered
+//                                    cells are scaled by the sensor model's miss probability
+//                                    and β is updated (offboard/views/sensor_update.h).
+//               The planner replans when an action ends, when an assumption breaks or the map
+//               changes while driving (checked every world_poll_s), and after a room search.
+//   UNINFORMED  the paper's baseline (§VIII-A): no semantics; every room is searched in the
+//               order the robot comes upon it (CALCULATEVIEWS + its views in greedy order),
+//               then the nearest placeholder is explored; until none is left.
+//   FRONTIER    nearest-frontier exploration: drive to the nearest placeholder, look around
+//               there (PROCESSVIEW at four headings), repeat; opportunistic detections count.
+//
+// Every command goes through the SearchEnvironment (the server implements it over the robot's
+// session and world model); the executive owns no threads and no sockets. Run() blocks until
+// the search ends; Ended() is polled between and during actions so a cancel or a timeout stops
+// the robot within world_poll_s.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "avs/v1/command.pb.h"
+#include "avs/v1/map.pb.h"
+#include "avs/v1/search.pb.h"
+#include "octomap/OcTree.h"
+#include "offboard/executive/search_world.h"
+#include "offboard/knowledge/knowledge.h"
+#include "offboard/mapping/costmap.h"
+#include "offboard/planner/switching_planner.h"
+#include "offboard/views/sensor_update.h"
+#include "offboard/views/view_planner.h"
+
+namespace avs::offboard::executive {
+
+// What the world model knows now, copied out under its lock.
+struct WorldSnapshot {
+  avs::v1::PlaceMap place_map;
+  double robot_x_m = 0.0, robot_y_m = 0.0, robot_yaw_rad = 0.0;  // map frame
+  avs::v1::Transform2D map_to_odom;
+  std::shared_ptr<const mapping::Costmap> costmap;  // only when asked for
+};
+
+struct RoomGeometry {
+  std::shared_ptr<const octomap::OcTree> tree;  // the room's OctoMap (10 cm)
+  views::RoomBounds bounds;
+};
+
+class SearchEnvironment {
+ public:
+  virtual ~SearchEnvironment() = default;
+  // FAILED_PRECONDITION until the robot's telemetry has built a model.
+  virtual absl::StatusOr<WorldSnapshot> Snapshot(bool with_costmap) = 0;
+  virtual absl::StatusOr<RoomGeometry> RoomGeometryOf(int64_t room_id) = 0;
+  // Sends a command to the robot (id assigned by the session) and waits for its ack:
+  // the accepted command's id, or an error (rejected, not connected, no ack).
+  virtual absl::StatusOr<uint64_t> Send(avs::v1::Command command) = 0;
+  // Waits up to `timeout_s` (on the environment's clock) for the command's result;
+  // DEADLINE_EXCEEDED if it has not ended by then.
+  virtual absl::StatusOr<avs::v1::CommandResult> WaitResult(uint64_t command_id, double timeout_s) = 0;
+  // Seconds on the environment's monotonic clock: wall time on the server, simulated time in
+  // the benchmark (which steps the simulation inside WaitResult and Sleep).
+  virtual double NowS() = 0;
+  virtual void Sleep(double seconds) = 0;
+  virtual void Emit(avs::v1::SearchEvent event) = 0;
+  // True once the search was cancelled or timed out from outside.
+  virtual bool Ended() = 0;
+};
+
+struct ExecutiveOptions {
+  planner::SwitchingPlannerOptions planner;
+  SearchWorldOptions world;
+  views::ViewPlannerOptions views;
+  views::SensorModel sensor;
+  double drive_speed_mps = 0.4;
+  double goal_tolerance_m = 0.3;
+  double detection_min_confidence = 0.5;
+  double detector_recall = 0.9;  // p(detect | in view): the POMDP's detection probability
+  double view_process_s = 5.0;   // pan/tilt, settle, capture, detect at a view
+  double turn_rate_radps = 0.8;  // for travel times between views
+  int look_around_turns = 3;     // CALCULATEVIEWS: turns of 2π / turns in place first
+  double world_poll_s = 0.5;     // during an action: cancel check and world update
+  double wait_for_map_s = 20.0;  // at the start: wait this long for the first place
+  int max_consecutive_failures = 4;
+  int max_decisions = 400;
+};
+
+// The outcome of Run().
+struct SearchOutcome {
+  avs::v1::SearchState state = avs::v1::SEARCH_STATE_FAILED;
+  std::string reason;
+  std::optional<avs::v1::Detection> found;
+  int decisions = 0;
+  int views = 0;
+  double trajectory_m = 0.0;
+};
+
+class SearchExecutive {
+ public:
+  SearchExecutive(avs::v1::Search search, knowledge::Knowledge knowledge, SearchEnvironment* env,
+                  ExecutiveOptions options = {});
+
+  // Runs the search to its end (blocking). The caller records the terminal state.
+  SearchOutcome Run();
+  // An opportunistic detection from the robot's telemetry (any thread).
+  void OnDetection(const avs::v1::Detection& detection);
+
+  // Progress so far (any thread).
+  int decisions() const;
+  int views() const;
+  double trajectory_m() const;
+
+ private:
+  enum class Drive { kReached, kFailed, kEnded, kPreempted };
+  struct RoomViews {
+    std::vector<views::View> views;  // in the greedy order
+    std::vector<double> gains;       // share of the distribution each covers first
+    std::shared_ptr<const octomap::OcTree> tree;
+    std::optional<views::TargetDistribution> distribution;
+    double covered_fraction = 0.0;
+  };
+
+  SearchOutcome RunInformed();
+  SearchOutcome RunUninformed();
+  SearchOutcome RunFrontier();
+  // The baselines' loop: `here` acts where the robot is (true: look again), else the
+  // nearest placeholder is explored; until none is left.
+  SearchOutcome ExploreLoop(const std::string& name, const std::function<bool(const WorldSnapshot&)>& here);
+
+  absl::StatusOr<WorldSnapshot> WaitForMap();
+  absl::StatusOr<planner::ObjectSearchWorld> BuildWorld(const WorldSnapshot& snap) const;
+  // Drives to (x, y) (yaw: turn to it there). `poll` is called every world_poll_s with a fresh
+  // snapshot; returning true preempts the drive.
+  Drive DriveTo(double x, double y, std::optional<double> yaw,
+                const std::function<bool(const WorldSnapshot&)>& poll = nullptr);
+  Drive RunCommand(avs::v1::Command command, double timeout_s,
+                   const std::function<bool(const WorldSnapshot&)>& poll, avs::v1::CommandResult* result);
+  Drive LookAround();
+  absl::Status CalculateViews(int64_t room_id, const WorldSnapshot& snap);
+  // PROCESSVIEW at a view; true if the target was detected (found_ is set).
+  absl::StatusOr<bool> ProcessView(const views::View& view, uint64_t view_id);
+  // The contingent session over the room's views. True if the target was found.
+  absl::StatusOr<bool> SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner, bool greedy_order);
+  void ApplyMiss(int64_t room_id, const views::View& view);
+  double RoomTargetProbability(int64_t room_id) const;
+
+  void EmitDecision(const planner::ReplanResult& result);
+  void EmitNote(const std::string& trigger);
+  void EmitAction(avs::v1::ActionType type, uint64_t subject, uint64_t command_id,
+                  avs::v1::CommandOutcome outcome);
+  void EmitBeliefs(const avs::v1::PlaceMap& map);
+  void NoteRobot(const WorldSnapshot& snap);
+  bool Found() const;
+  SearchOutcome Finish(avs::v1::SearchState state, std::string reason);
+
+  const avs::v1::Search search_;
+  const knowledge::Knowledge knowledge_;
+  SearchEnvironment* const env_;
+  const ExecutiveOptions options_;
+
+  std::map<int64_t, RoomRecord> rooms_;
+  std::map<int64_t, RoomViews> room_views_;
+  std::vector<int64_t> abandoned_placeholders_;
+  uint64_t last_beliefs_revision_ = 0;
+  double last_x_ = 0, last_y_ = 0;
+  bool have_last_ = false;
+  uint64_t next_view_id_ = 1;
+
+  mutable std::mutex mu_;  // guards the fields below (read by other threads)
+  std::optional<avs::v1::Detection> found_;
+  int decisions_ = 0;
+  int views_ = 0;
+  double trajectory_m_ = 0.0;
+};
+
+// The planner's plan as the avs.v1.Plan of a Decision event: assumptions first, then actions.
+avs::v1::Plan PlanToProto(const planner::SearchPlan& plan);
+
+}  // namespace avs::offboard::executive
