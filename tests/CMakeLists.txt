@@ -30,6 +30,12 @@ avs_cc_test(NAME robot_link_integration_test
   LABELS integration TIMEOUT 300)
 add_dependencies(robot_link_integration_test avs-server avs-onboard)
 
+avs_cc_test(NAME process_view_integration_test
+  SRCS process_view_integration_test.cc
+  DEPS avs::test_process avs::protos avs::sim_world gRPC::grpc++
+  LABELS integration TIMEOUT 300)
+add_dependencies(process_view_integration_test avs-onboard)
+
 avs_cc_test(NAME shipped_configs_test
   SRCS shipped_configs_test.cc
   DEPS avs::robot_config avs::server_config avs::sim_world avs::knowledge)
@@ -40,7 +46,7 @@ avs_cc_test(NAME base_on_can_test
 
 avs_cc_test(NAME rt_noalloc_test
   SRCS rt_noalloc_test.cc
-  DEPS avs::drive_base avs::robot_config avs::control avs::sim_drives avs::can avs::spsc_queue)
+  DEPS avs::allocation_counter avs::drive_base avs::robot_config avs::control avs::sim_drives avs::can avs::spsc_queue)
 
 avs_cc_test(NAME replay_integration_test
   SRCS replay_integration_test.cc

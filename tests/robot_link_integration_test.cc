@@ -1,6 +1,7 @@
 // The real avs-server and avs-onboard processes (simulated hardware) on loopback:
 // the robot says hello, telemetry arrives, commands round-trip with their acks,
 // bad robot configs exit 2, and the robot reconnects within 3 s of a server restart.
+// (PROCESSVIEW end to end: process_view_integration_test.cc.)
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -126,12 +127,18 @@ TEST_F(RobotLinkIntegrationTest, HelloTelemetryAndCommandsRoundTrip) {
   ASSERT_TRUE(status.ok());
   EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_ACCEPTED);
 
-  // The robot has no pan-tilt unit in this configuration: the ack says so.
+  // The simulated robot has a pan-tilt unit (cameras.enabled defaults to true
+  // for sim): within its limits a command is taken, beyond them it is invalid.
+  EXPECT_THAT(robot->hello().capabilities(), ::testing::Contains(avs::v1::CAPABILITY_PAN_TILT));
   avs::v1::Command pan;
   pan.mutable_set_pan_tilt()->set_pan_rad(0.5);
   response = Send(pan, &status);
   ASSERT_TRUE(status.ok());
-  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED);
+  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_ACCEPTED);
+  pan.mutable_set_pan_tilt()->set_pan_rad(3.0);  // beyond the PTU's ±159°
+  response = Send(pan, &status);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(response.ack().status(), avs::v1::ACK_STATUS_REJECTED_INVALID);
 
   // An empty path is invalid, and both processes carry on.
   avs::v1::Command empty;
@@ -245,6 +252,12 @@ TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {
       {"  heartbeat_period_s: 0.1", "  heartbeat_periood_s: 0.1", "link.heartbeat_periood_s: unknown key"},
       {"  safety_margin_m: 0.1 ", "  safety_margin_m: [1] ", "base.safety_margin_m: expected a finite number"},
       {"world_file: ../tools/sim/worlds/three_rooms.yaml", "world_file: no_such_world.yaml", "no_such_world.yaml"},
+      {"laser:\n", "cameras: {pan_tilt: {tilt_max_rad: 2.5}}\nlaser:\n",
+       "cameras.pan_tilt.tilt_max_rad: expected a number in"},
+      {"laser:\n", "perception: {settle_s: -1}\nlaser:\n", "perception.settle_s: expected a number in"},
+      {"laser:\n", "perception: {landmark_labels: [unicorn]}\nlaser:\n",
+       "perception.landmark_labels: 'unicorn' has no model"},
+      {"laser:\n", "perception: {models_index: no_models.yaml}\nlaser:\n", "perception.models_index"},
   };
   for (const Case& c : cases) {
     std::string text = shipped;
@@ -264,6 +277,8 @@ TEST(OnboardConfigIntegrationTest, BrokenConfigsExitTwoNamingFileLineAndKey) {
   std::string out;
   EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--config", dir + "/missing.yaml"}, &out), 2);
   EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--frobnicate"}, &out), 2);
+  EXPECT_EQ(RunToExit({BinPath("avs-onboard"), "--time-scale", "0"}, &out), 2);
+  EXPECT_THAT(out, HasSubstr("--time-scale must be in"));
   std::filesystem::remove_all(dir);
 }
 

@@ -13,56 +13,12 @@
 
 #include "onboard/app/drive_base.h"
 #include "onboard/app/robot_config.h"
+#include "onboard/common/allocation_counter.h"
 #include "onboard/common/spsc_queue.h"
 #include "onboard/control/control_loop.h"
 #include "onboard/control/fake_hardware.h"
 #include "onboard/hal/can/in_process_bus.h"
 #include "tools/sim/drives/sim_drive_group.h"
-
-extern "C" {
-void* __libc_malloc(size_t);
-void* __libc_calloc(size_t, size_t);
-void* __libc_realloc(void*, size_t);
-void* __libc_memalign(size_t, size_t);
-void __libc_free(void*);
-}
-
-namespace {
-thread_local bool t_armed = false;
-thread_local long t_allocations = 0;
-inline void Note() {
-  if (t_armed) ++t_allocations;
-}
-}  // namespace
-
-extern "C" {
-void* malloc(size_t n) {
-  Note();
-  return __libc_malloc(n);
-}
-void* calloc(size_t n, size_t m) {
-  Note();
-  return __libc_calloc(n, m);
-}
-void* realloc(void* p, size_t n) {
-  Note();
-  return __libc_realloc(p, n);
-}
-void* memalign(size_t a, size_t n) {
-  Note();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(size_t a, size_t n) {
-  Note();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, size_t a, size_t n) {
-  Note();
-  *out = __libc_memalign(a, n);
-  return *out == nullptr ? 12 /*ENOMEM*/ : 0;
-}
-void free(void* p) { __libc_free(p); }
-}
 
 namespace avs::testing {
 namespace {
@@ -71,16 +27,7 @@ namespace canopen = onboard::drivers::canopen;
 using onboard::control::CommandKind;
 using onboard::control::ControlCommand;
 
-// Arms the counter for its scope (this thread only).
-class AllocationGuard {
- public:
-  AllocationGuard() {
-    t_allocations = 0;
-    t_armed = true;
-  }
-  ~AllocationGuard() { t_armed = false; }
-  long count() const { return t_allocations; }
-};
+using common::AllocationGuard;
 
 TEST(RtNoAllocTest, InterposerCountsAllocations) {
   // The counter itself works: a deliberate allocation is seen.

@@ -1,6 +1,7 @@
 #include "onboard/app/robot_config.h"
 
 #include <filesystem>
+#include <numbers>
 
 #include "onboard/common/status_macros.h"
 
@@ -35,7 +36,8 @@ absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
       }
       s.Optional("odometry_noise_fraction", &c->sim.odometry_noise_fraction, Range{0, 0.5})
           .Optional("odometry_heading_noise_deg_per_m", &c->sim.odometry_heading_noise_deg_per_m, Range{0, 45})
-          .Optional("laser_range_noise_m", &c->sim.laser_range_noise_m, Range{0, 1});
+          .Optional("laser_range_noise_m", &c->sim.laser_range_noise_m, Range{0, 1})
+          .Optional("depth_noise_per_m2", &c->sim.depth_noise_per_m2, Range{0, 0.1});
       int64_t seed = static_cast<int64_t>(c->sim.seed);
       s.Optional("seed", &seed, Range{0, 9.0e15});
       c->sim.seed = static_cast<uint64_t>(seed);
@@ -115,7 +117,68 @@ absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
   r.Section("laser", false, [&](common::ConfigReader& l) {
     l.Optional("mount", &c->laser_mount).Optional("height_m", &c->laser_height_m, Range{0.01, 3});
   });
+  constexpr double kPi = std::numbers::pi;
+  r.Section("cameras", false, [&](common::ConfigReader& k) {
+    CameraConfig& cam = c->cameras;
+    k.Optional("enabled", &cam.enabled);
+    k.Section("rgb", false, [&](common::ConfigReader& g) {
+      g.Optional("width_px", &cam.rgb.width_px, Range{16, 8192})
+          .Optional("height_px", &cam.rgb.height_px, Range{16, 8192})
+          .Optional("horizontal_fov_rad", &cam.rgb.horizontal_fov_rad, Range{0.05, 3.0})
+          .Optional("rate_hz", &cam.rgb.rate_hz, Range{0.01, 30});
+    });
+    k.Section("pan_tilt", false, [&](common::ConfigReader& p) {
+      PanTiltConfig& u = cam.pan_tilt;
+      p.Optional("center_m", &u.center_m)
+          .Optional("yaw_offset_rad", &u.yaw_offset_rad, Range{-kPi, kPi})
+          .Optional("pan_min_rad", &u.pan_min_rad, Range{-kPi, kPi})
+          .Optional("pan_max_rad", &u.pan_max_rad, Range{-kPi, kPi})
+          .Optional("tilt_min_rad", &u.tilt_min_rad, Range{-kPi / 2, kPi / 2})
+          .Optional("tilt_max_rad", &u.tilt_max_rad, Range{-kPi / 2, kPi / 2})
+          .Optional("speed_radps", &u.speed_radps, Range{0.01, 20});
+      if (p.ok() && (u.pan_min_rad > 0 || u.pan_max_rad < 0)) p.Error("pan_min_rad", "the range must contain 0");
+      if (p.ok() && (u.tilt_min_rad > 0 || u.tilt_max_rad < 0)) p.Error("tilt_min_rad", "the range must contain 0");
+    });
+    k.Section("depth", false, [&](common::ConfigReader& d) {
+      DepthCameraConfig& z = cam.depth;
+      d.Optional("width_px", &z.width_px, Range{16, 8192})
+          .Optional("height_px", &z.height_px, Range{16, 8192})
+          .Optional("horizontal_fov_rad", &z.horizontal_fov_rad, Range{0.05, 3.0})
+          .Optional("vertical_fov_rad", &z.vertical_fov_rad, Range{0.05, 3.0})
+          .Optional("mount_m", &z.mount_m)
+          .Optional("yaw_rad", &z.yaw_rad, Range{-kPi, kPi})
+          .Optional("tilt_rad", &z.tilt_rad, Range{-kPi / 2, kPi / 2})
+          .Optional("range_min_m", &z.range_min_m, Range{0, 100})
+          .Optional("range_max_m", &z.range_max_m, Range{0.01, 100})
+          .Optional("rate_hz", &z.rate_hz, Range{0.1, 60})
+          .Optional("point_stride_px", &z.point_stride_px, Range{1, 64});
+      if (d.ok() && z.range_min_m >= z.range_max_m) d.Error("range_max_m", "must be above range_min_m");
+    });
+  });
+  r.Section("perception", false, [&](common::ConfigReader& k) {
+    PerceptionConfig& q = c->perception;
+    k.Optional("models_index", &q.models_index)
+        .Optional("settle_s", &c->control.view_settle_s, Range{0, 60})
+        .Optional("view_timeout_s", &c->control.view_timeout_s, Range{0.1, 600})
+        .Optional("depth_telemetry_rate_hz", &q.depth_telemetry_rate_hz, Range{0, 60})
+        .Optional("jpeg_rate_hz", &q.jpeg_rate_hz, Range{0, 30})
+        .Optional("jpeg_quality", &q.jpeg_quality, Range{1, 100})
+        .Optional("jpeg_max_width_px", &q.jpeg_max_width_px, Range{0, 8192})
+        .Optional("landmark_rate_hz", &q.landmark_rate_hz, Range{0, 30})
+        .Optional("landmark_labels", &q.landmark_labels)
+        .Optional("capture_depth_stride_px", &q.capture_depth_stride_px, Range{1, 16});
+    k.Section("detector", false, [&](common::ConfigReader& d) { perception::ParseDetectorOptions(d, &q.detector); });
+    if (k.Has("models_index")) q.models_index_where = k.Where("models_index") + ": perception.models_index";
+    if (k.Has("landmark_labels")) q.landmark_labels_where = k.Where("landmark_labels") + ": perception.landmark_labels";
+    if (k.ok() && q.models_index.empty()) k.Error("models_index", "must name the models index (models.yaml)");
+  });
   AVS_RETURN_IF_ERROR(r.Finish());
+  if (c->perception.models_index_where.empty()) {
+    c->perception.models_index_where = r.file() + ": perception.models_index";
+  }
+  if (c->perception.landmark_labels_where.empty()) {
+    c->perception.landmark_labels_where = r.file() + ": perception.landmark_labels";
+  }
   return sections;
 }
 
@@ -132,6 +195,9 @@ absl::StatusOr<RobotConfig> LoadRobotConfig(const std::string& path) {
   }
   if (!config.replay_file.empty() && std::filesystem::path(config.replay_file).is_relative()) {
     config.replay_file = (dir / config.replay_file).lexically_normal().string();
+  }
+  if (std::filesystem::path(config.perception.models_index).is_relative()) {
+    config.perception.models_index = (dir / config.perception.models_index).lexically_normal().string();
   }
   return config;
 }

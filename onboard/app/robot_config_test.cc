@@ -36,6 +36,34 @@ TEST(RobotConfigTest, ShippedConfigLoads) {
   EXPECT_LE(config->link.reconnect_max_s, 2.0);
 }
 
+TEST(RobotConfigTest, CamerasAndPerceptionDefaultOnWithTheirDocumentedValues) {
+  auto config = LoadRobotConfig("firmware_config/robot.yaml");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_TRUE(config->cameras.enabled);
+  EXPECT_DOUBLE_EQ(config->cameras.rgb.rate_hz, 1.0);
+  EXPECT_DOUBLE_EQ(config->cameras.pan_tilt.center_m[2], 1.4);
+  EXPECT_GT(config->cameras.pan_tilt.tilt_max_rad, 0) << "tilt is positive up: the unit looks up to 31°";
+  EXPECT_LT(config->cameras.depth.tilt_rad, 0) << "the depth camera looks down";
+  EXPECT_DOUBLE_EQ(config->control.view_settle_s, 0.5);
+  EXPECT_DOUBLE_EQ(config->perception.jpeg_rate_hz, 0.2);
+  EXPECT_DOUBLE_EQ(config->perception.landmark_rate_hz, 1.0);
+  // Relative to the config's folder.
+  EXPECT_EQ(config->perception.models_index, "firmware_config/models/models.yaml");
+
+  auto tuned = LoadRobotConfig(
+      Variant("laser:\n",
+              "perception: {settle_s: 1.25, view_timeout_s: 30, landmark_labels: [fridge, sink], jpeg_rate_hz: 0}\n"
+              "cameras: {enabled: false, pan_tilt: {speed_radps: 2.0}}\nlaser:\n"));
+  ASSERT_TRUE(tuned.ok()) << tuned.status();
+  EXPECT_DOUBLE_EQ(tuned->control.view_settle_s, 1.25);
+  EXPECT_DOUBLE_EQ(tuned->control.view_timeout_s, 30);
+  EXPECT_EQ(tuned->perception.landmark_labels, (std::vector<std::string>{"fridge", "sink"}));
+  EXPECT_THAT(tuned->perception.landmark_labels_where, HasSubstr("avs_robot_config_test.yaml:"));
+  EXPECT_DOUBLE_EQ(tuned->perception.jpeg_rate_hz, 0);
+  EXPECT_FALSE(tuned->cameras.enabled);
+  EXPECT_DOUBLE_EQ(tuned->cameras.pan_tilt.speed_radps, 2.0);
+}
+
 TEST(RobotConfigTest, ErrorsNameFileLineAndKey) {
   struct Case {
     std::string from, to, expected;
@@ -47,6 +75,15 @@ TEST(RobotConfigTest, ErrorsNameFileLineAndKey) {
       {"  wheel_radius_m: 0.1\n", "", "base.wheel_radius_m: missing required key"},
       {"robot_id: avs-robot-1", "robot_id: bad id!", "robot_id: must be 1-64 characters"},
       {"  reconnect_max_s: 1.0", "  reconnect_max_s: 5.0", "link.reconnect_max_s: expected a number in [0.01, 2]"},
+      {"laser:\n", "cameras: {rgb: {rate_hz: 0}}\nlaser:\n", "cameras.rgb.rate_hz: expected a number in"},
+      {"laser:\n", "cameras: {pan_tilt: {tilt_min_rad: 0.2}}\nlaser:\n",
+       "cameras.pan_tilt.tilt_min_rad: the range must contain 0"},
+      {"laser:\n", "cameras: {depth: {range_min_m: 5}}\nlaser:\n",
+       "cameras.depth.range_max_m: must be above range_min_m"},
+      {"laser:\n", "cameras: {lens: fisheye}\nlaser:\n", "cameras.lens: unknown key"},
+      {"laser:\n", "perception: {settle_s: -0.5}\nlaser:\n", "perception.settle_s: expected a number in [0, 60]"},
+      {"laser:\n", "perception: {detector: {ratio: 2}}\nlaser:\n", "perception.detector.ratio: expected a number in"},
+      {"laser:\n", "perception: {landmark_labels: mug}\nlaser:\n", "perception.landmark_labels: expected a list"},
   };
   for (const Case& c : cases) {
     auto config = LoadRobotConfig(Variant(c.from, c.to));

@@ -1,7 +1,8 @@
 #include "onboard/app/sim_hardware.h"
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "absl/strings/str_cat.h"
 #include "onboard/common/status_macros.h"
@@ -21,6 +22,35 @@ sim::LaserOptions LaserOptionsFromConfig(const RobotConfig& config) {
   return o;
 }
 
+sim::render::RgbCameraOptions RgbCameraOptionsFromConfig(const RobotConfig& config) {
+  const CameraConfig& c = config.cameras;
+  sim::render::RgbCameraOptions o;
+  o.intrinsics =
+      sim::render::CameraIntrinsics::FromHorizontalFov(c.rgb.width_px, c.rgb.height_px, c.rgb.horizontal_fov_rad);
+  o.pan_tilt.p_base_center_m = {c.pan_tilt.center_m[0], c.pan_tilt.center_m[1], c.pan_tilt.center_m[2]};
+  o.pan_tilt.yaw_offset_rad = c.pan_tilt.yaw_offset_rad;
+  o.pan_tilt.pan_min_rad = c.pan_tilt.pan_min_rad;
+  o.pan_tilt.pan_max_rad = c.pan_tilt.pan_max_rad;
+  // The render camera's tilt is positive down: its minimum is our maximum.
+  o.pan_tilt.tilt_min_rad = ToSimTilt(c.pan_tilt.tilt_max_rad);
+  o.pan_tilt.tilt_max_rad = ToSimTilt(c.pan_tilt.tilt_min_rad);
+  return o;
+}
+
+sim::render::DepthCameraOptions DepthCameraOptionsFromConfig(const RobotConfig& config) {
+  const DepthCameraConfig& d = config.cameras.depth;
+  sim::render::DepthCameraOptions o;
+  o.intrinsics =
+      sim::render::CameraIntrinsics::FromFov(d.width_px, d.height_px, d.horizontal_fov_rad, d.vertical_fov_rad);
+  o.range_min_m = d.range_min_m;
+  o.range_max_m = d.range_max_m;
+  o.rate_hz = d.rate_hz;
+  o.point_stride_px = d.point_stride_px;
+  o.noise_stddev_per_m2 = config.sim.depth_noise_per_m2;
+  o.mount = {{d.mount_m[0], d.mount_m[1], d.mount_m[2]}, d.yaw_rad, ToSimTilt(d.tilt_rad)};
+  return o;
+}
+
 sim::SimRobotOptions SimRobotOptionsFromConfig(const RobotConfig& config, const sim::World& world) {
   sim::SimRobotOptions o;
   o.start = world.robot_start();
@@ -37,6 +67,10 @@ sim::SimRobotOptions SimRobotOptionsFromConfig(const RobotConfig& config, const 
   o.drive_dynamics = config.sim_drives;
   o.laser = LaserOptionsFromConfig(config);
   o.laser.rate_hz = 0;  // the laser has its own thread here (SimLaser)
+  o.cameras = false;    // and so do the cameras (SimCameras)
+  o.rgb = RgbCameraOptionsFromConfig(config);
+  o.rgb_rate_hz = config.cameras.rgb.rate_hz;
+  o.depth = DepthCameraOptionsFromConfig(config);
   o.seed = config.sim.seed;
   return o;
 }
@@ -91,6 +125,7 @@ control::IoResult SimBase::Read(double now_s, double period_s, control::WheelFee
   collisions_.store(static_cast<uint64_t>(robot_->collisions()), std::memory_order_relaxed);
   const sim::Pose2& p = robot_->X_map_base();
   poses_.TryPush({now_s, p.p.x, p.p.y, p.yaw_rad});
+  true_poses_.Push(now_s, {p.p.x, p.p.y, p.yaw_rad});
   return result;
 }
 
@@ -100,8 +135,12 @@ control::IoResult SimBase::Write(double now_s, double period_s, double left_radp
 }
 
 SimLaser::SimLaser(const RobotConfig& config, const sim::World* world, SimBase* base,
-                   std::function<void(const control::LaserFrame&)> publish)
-    : config_(config), world_(world), base_(base), publish_(std::move(publish)) {}
+                   std::function<void(const control::LaserFrame&)> publish, const control::LoopClock* clock)
+    : config_(config),
+      world_(world),
+      base_(base),
+      publish_(std::move(publish)),
+      clock_(clock != nullptr ? clock : &default_clock_) {}
 
 SimLaser::~SimLaser() { Deactivate(); }
 
@@ -140,9 +179,7 @@ void SimLaser::Run() {
   frame.mount_yaw_rad = config_.laser_mount[2];
   TruePose pose;
   bool have_pose = false;
-  auto next = std::chrono::steady_clock::now();
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(laser.period_s()));
+  double next = clock_->Now();  // loop time
   while (running_) {
     TruePose p;
     while (base_->poses().TryPop(&p)) {
@@ -162,8 +199,182 @@ void SimLaser::Run() {
       scans_.TryPush(frame);
       if (publish_) publish_(frame);
     }
-    next += period;
-    std::this_thread::sleep_until(next);
+    next += laser.period_s();
+    if (next < clock_->Now()) next = clock_->Now();  // fell behind: skip, don't burst
+    clock_->SleepUntil(next);
+  }
+}
+
+// --- Pan-tilt unit -----------------------------------------------------------
+
+absl::Status SimPanTilt::Configure() {
+  if (config_.pan_min_rad > 0 || config_.pan_max_rad < 0 || config_.tilt_min_rad > 0 || config_.tilt_max_rad < 0) {
+    return absl::InvalidArgumentError("cameras.pan_tilt: the limits must contain pan 0 and tilt 0");
+  }
+  return absl::OkStatus();
+}
+
+control::IoResult SimPanTilt::Read(double now_s, control::PanTiltState* out) noexcept {
+  const double dt = last_s_ < 0 ? 0.0 : std::max(0.0, now_s - last_s_);
+  last_s_ = now_s;
+  const double step = config_.speed_radps * dt;
+  // Land exactly on the target (in_position compares exactly).
+  auto slew = [step](double from, double to) {
+    return std::abs(to - from) <= step ? to : from + (to > from ? step : -step);
+  };
+  pan_ = slew(pan_, target_pan_);
+  tilt_ = slew(tilt_, target_tilt_);
+  pan_now_.store(pan_, std::memory_order_relaxed);
+  tilt_now_.store(tilt_, std::memory_order_relaxed);
+  out->pan_rad = pan_;
+  out->tilt_rad = tilt_;
+  out->in_position = pan_ == target_pan_ && tilt_ == target_tilt_;
+  out->fault = false;
+  return control::IoResult::kOk;
+}
+
+control::IoResult SimPanTilt::Write(double, double pan_rad, double tilt_rad) noexcept {
+  if (!std::isfinite(pan_rad) || !std::isfinite(tilt_rad)) return control::IoResult::kError;
+  target_pan_ = std::clamp(pan_rad, config_.pan_min_rad, config_.pan_max_rad);
+  target_tilt_ = std::clamp(tilt_rad, config_.tilt_min_rad, config_.tilt_max_rad);
+  return control::IoResult::kOk;
+}
+
+void SimPanTilt::Angles(double* pan_rad, double* tilt_rad) const {
+  *pan_rad = pan_now_.load(std::memory_order_relaxed);
+  *tilt_rad = tilt_now_.load(std::memory_order_relaxed);
+}
+
+// --- Cameras -----------------------------------------------------------------
+
+SimCameras::SimCameras(const RobotConfig& config, const sim::World* world, SimBase* base, const SimPanTilt* pan_tilt,
+                       const control::LoopClock* clock)
+    : config_(config),
+      world_(world),
+      base_(base),
+      pan_tilt_(pan_tilt),
+      clock_(clock != nullptr ? clock : &default_clock_) {}
+
+SimCameras::~SimCameras() { Deactivate(); }
+
+absl::Status SimCameras::Configure() {
+  auto fail = [&](const absl::Status& s) {
+    return absl::InvalidArgumentError(absl::StrCat(config_.source_file, ": cameras: ", s.message()));
+  };
+  absl::StatusOr<sim::render::Renderer> renderer = sim::render::Renderer::Create(*world_);
+  if (!renderer.ok()) return fail(renderer.status());
+  renderer_ = std::make_unique<sim::render::Renderer>(std::move(*renderer));
+  absl::StatusOr<sim::render::RgbCamera> rgb = sim::render::RgbCamera::Create(RgbCameraOptionsFromConfig(config_));
+  if (!rgb.ok()) return fail(rgb.status());
+  rgb_ = std::make_unique<sim::render::RgbCamera>(std::move(*rgb));
+  sim::render::DepthCameraOptions depth = DepthCameraOptionsFromConfig(config_);
+  absl::StatusOr<sim::render::DepthCamera> stream = sim::render::DepthCamera::Create(depth, config_.sim.seed ^ 0xd3);
+  if (!stream.ok()) return fail(stream.status());
+  depth_stream_ = std::make_unique<sim::render::DepthCamera>(std::move(*stream));
+  depth.point_stride_px = config_.perception.capture_depth_stride_px;
+  absl::StatusOr<sim::render::DepthCamera> capture = sim::render::DepthCamera::Create(depth, config_.sim.seed ^ 0xd4);
+  if (!capture.ok()) return fail(capture.status());
+  depth_capture_ = std::make_unique<sim::render::DepthCamera>(std::move(*capture));
+  return absl::OkStatus();
+}
+
+void SimCameras::SetStreams(std::function<void(const RgbFrame&)> on_rgb,
+                            std::function<void(const DepthFrame&)> on_depth) {
+  on_rgb_ = std::move(on_rgb);
+  on_depth_ = std::move(on_depth);
+}
+
+absl::Status SimCameras::Activate() {
+  if (renderer_ == nullptr) return absl::FailedPreconditionError("cameras: Activate before Configure");
+  running_ = true;
+  thread_ = std::thread([this] { Run(); });
+  return absl::OkStatus();
+}
+
+void SimCameras::Deactivate() {
+  if (!running_.exchange(false)) return;
+  if (thread_.joinable()) thread_.join();
+}
+
+void SimCameras::TakePoses() {
+  if (const std::optional<control::PoseHistory::Sample> p = base_->true_poses().Latest()) {
+    pose_ = {p->stamp_s, p->pose.x, p->pose.y, p->pose.yaw};
+    have_pose_ = true;
+  }
+}
+
+absl::StatusOr<RgbFrame> SimCameras::RenderRgb() {
+  RgbFrame frame;
+  frame.stamp_s = pose_.stamp_s;
+  pan_tilt_->Angles(&frame.pan_rad, &frame.tilt_rad);
+  const sim::Pose2 X_map_base{{pose_.x, pose_.y}, pose_.yaw};
+  AVS_RETURN_IF_ERROR(
+      rgb_->Capture(*renderer_, *world_, X_map_base, frame.pan_rad, ToSimTilt(frame.tilt_rad), &frame.bgr));
+  const sim::render::CameraIntrinsics& K = rgb_->intrinsics();
+  frame.intrinsics = {K.width_px, K.height_px, K.fx, K.fy, K.cx, K.cy};
+  return frame;
+}
+
+absl::StatusOr<DepthFrame> SimCameras::RenderDepth(sim::render::DepthCamera& camera) {
+  const sim::Pose2 X_map_base{{pose_.x, pose_.y}, pose_.yaw};
+  AVS_ASSIGN_OR_RETURN(sim::render::Rigid3 X_map_optical, camera.PoseOnBase(X_map_base));
+  sim::render::DepthPoints points;
+  AVS_RETURN_IF_ERROR(camera.CapturePoints(*renderer_, *world_, X_map_optical, &points));
+  DepthFrame frame;
+  frame.stamp_s = pose_.stamp_s;
+  frame.xyz_optical_m = std::move(points.xyz_optical_m);
+  frame.point_stride_px = camera.options().point_stride_px;
+  frame.range_max_m = static_cast<float>(camera.options().range_max_m);
+  return frame;
+}
+
+absl::StatusOr<ViewCapture> SimCameras::Capture() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (renderer_ == nullptr) return absl::FailedPreconditionError("cameras: not configured");
+  TakePoses();
+  if (!have_pose_) return absl::UnavailableError("cameras: no robot pose yet");
+  ViewCapture capture;
+  AVS_ASSIGN_OR_RETURN(capture.rgb, RenderRgb());
+  AVS_ASSIGN_OR_RETURN(capture.depth, RenderDepth(*depth_capture_));
+  return capture;
+}
+
+void SimCameras::Run() {
+  const double depth_period_s = depth_stream_->period_s();
+  const double rgb_period_s = 1.0 / config_.cameras.rgb.rate_hz;
+  double next_depth = clock_->Now(), next_rgb = next_depth;
+  bool reported = false;
+  while (running_.load()) {
+    absl::StatusOr<DepthFrame> depth = absl::UnavailableError("not due");
+    absl::StatusOr<RgbFrame> rgb = absl::UnavailableError("not due");
+    bool depth_due = false, rgb_due = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      TakePoses();
+      const double now = clock_->Now();
+      if (have_pose_ && now >= next_depth) {
+        depth_due = true;
+        depth = RenderDepth(*depth_stream_);
+        next_depth = std::max(next_depth + depth_period_s, now);
+      }
+      if (have_pose_ && now >= next_rgb) {
+        rgb_due = true;
+        rgb = RenderRgb();
+        next_rgb = std::max(next_rgb + rgb_period_s, now);
+      }
+    }
+    for (const absl::Status& s :
+         {depth_due ? depth.status() : absl::OkStatus(), rgb_due ? rgb.status() : absl::OkStatus()}) {
+      if (s.ok()) continue;
+      render_errors_++;
+      if (!reported) std::fprintf(stderr, "avs-onboard: simulated camera: %s\n", std::string(s.message()).c_str());
+      reported = true;
+    }
+    if (depth_due && depth.ok() && on_depth_) on_depth_(*depth);
+    if (rgb_due && rgb.ok() && on_rgb_) on_rgb_(*rgb);
+    // Wake for the next frame, or within 20 ms of wall time to notice Deactivate.
+    const double soon = clock_->LoopAt(control::LoopClock::MonotonicNow() + 0.02);
+    clock_->SleepUntil(std::min({next_depth, next_rgb, soon}));
   }
 }
 

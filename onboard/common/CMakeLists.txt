@@ -24,3 +24,6 @@ avs_cc_test(NAME proto_checks_test SRCS proto_checks_test.cc DEPS avs::proto_che
 
 avs_cc_library(NAME spsc_queue HDRS spsc_queue.h)
 avs_cc_test(NAME spsc_queue_test SRCS spsc_queue_test.cc DEPS avs::spsc_queue Threads::Threads)
+
+# Test binaries only: interposes malloc to count allocations (allocation_counter.h).
+avs_cc_library(NAME allocation_counter SRCS allocation_counter.cc HDRS allocation_counter.h)

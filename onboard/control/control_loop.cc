@@ -3,7 +3,6 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -35,11 +34,7 @@ ControlLoop::ControlLoop(const ControlConfig& config, BaseInterface* base, Laser
                          common::SpscQueue<StatusSample>* status)
     : config_(config), base_(base), laser_(laser), link_(link), commands_(commands), done_(done), status_(status) {}
 
-double ControlLoop::Now() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
-}
+double ControlLoop::Now() { return LoopClock::MonotonicNow(); }
 
 void ControlLoop::Odometry(const WheelFeedback& feedback) {
   if (!have_wheels_) {
@@ -194,15 +189,55 @@ void ControlLoop::Finish(CommandOutcome outcome, double now_s) noexcept {
   have_active_ = false;
 }
 
+bool ControlLoop::Still() const noexcept { return std::abs(v_meas_) < 0.02 && std::abs(w_meas_) < 0.05; }
+
+bool ControlLoop::PanTiltReady() const noexcept {
+  if (ports_.pan_tilt == nullptr) return true;  // nothing to point
+  // A reading of the current target (not of the previous one).
+  return pan_tilt_io_ == IoResult::kOk && pan_tilt_state_.in_position && !pan_tilt_state_.fault &&
+         std::abs(pan_tilt_state_.pan_rad - pan_target_) < 0.01 &&
+         std::abs(pan_tilt_state_.tilt_rad - tilt_target_) < 0.01;
+}
+
+void ControlLoop::Activate(const ControlCommand& command) noexcept {
+  active_ = command;
+  have_active_ = true;
+  next_waypoint_ = 0;
+  turning_in_place_ = false;
+  blocked_since_s_ = -1;
+  view_phase_ = ViewPhase::kDrive;
+  settled_since_s_ = -1;
+  if (command.kind == CommandKind::kSetPanTilt) {
+    pan_target_ = command.pan_rad;
+    tilt_target_ = command.tilt_rad;
+  }
+}
+
 void ControlLoop::Follow(double now_s, double* v, double* w) noexcept {
   *v = 0;
   *w = 0;
   if (!have_active_) return;
-  if (active_.kind == CommandKind::kStop || active_.kind == CommandKind::kSetPanTilt) {
-    if (std::abs(v_meas_) < 0.02 && std::abs(w_meas_) < 0.05) Finish(CommandOutcome::kSucceeded, now_s);
-    return;
+  switch (active_.kind) {
+    case CommandKind::kStop:
+      if (Still()) Finish(CommandOutcome::kSucceeded, now_s);
+      return;
+    case CommandKind::kSetPanTilt:
+      if (Still() && PanTiltReady()) Finish(CommandOutcome::kSucceeded, now_s);
+      return;
+    case CommandKind::kFollowPath:
+      if (active_.waypoint_count > 0 && Track(v, w)) Finish(CommandOutcome::kSucceeded, now_s);
+      return;
+    case CommandKind::kProcessView:
+      ProcessView(now_s, v, w);
+      return;
+    case CommandKind::kNone:
+      return;
   }
-  if (active_.kind != CommandKind::kFollowPath || active_.waypoint_count == 0) return;
+}
+
+bool ControlLoop::Track(double* v, double* w) noexcept {
+  *v = 0;
+  *w = 0;
   const double tolerance = active_.goal_tolerance_m > 0 ? active_.goal_tolerance_m : config_.goal_tolerance_m;
   const double max_v = active_.max_speed_mps > 0 ? std::min(active_.max_speed_mps, config_.max_linear_mps)
                                                  : config_.max_linear_mps;
@@ -210,12 +245,9 @@ void ControlLoop::Follow(double now_s, double* v, double* w) noexcept {
   const double goal_dist = std::hypot(goal.x - pose_.x, goal.y - pose_.y);
   if (goal_dist < tolerance) {
     const double yaw_err = WrapAngle(goal.yaw - pose_.yaw);
-    if (!active_.align_yaw || std::abs(yaw_err) < config_.yaw_tolerance_rad) {
-      Finish(CommandOutcome::kSucceeded, now_s);
-      return;
-    }
+    if (!active_.align_yaw || std::abs(yaw_err) < config_.yaw_tolerance_rad) return true;
     *w = Clamp(config_.heading_gain * yaw_err, -config_.max_angular_radps, config_.max_angular_radps);
-    return;
+    return false;
   }
   // Pure pursuit: the carrot is the first waypoint at least a lookahead away.
   while (next_waypoint_ < active_.waypoint_count - 1) {
@@ -236,7 +268,7 @@ void ControlLoop::Follow(double now_s, double* v, double* w) noexcept {
   if (turning_in_place_) {
     // Turn in place towards the path first.
     *w = Clamp(config_.heading_gain * heading_err, -config_.max_angular_radps, config_.max_angular_radps);
-    return;
+    return false;
   }
   const double l2 = std::max(lx * lx + ly * ly, 1e-6);
   const double curvature = 2 * ly / l2;
@@ -244,6 +276,58 @@ void ControlLoop::Follow(double now_s, double* v, double* w) noexcept {
   *w = Clamp(*v * curvature, -config_.max_angular_radps, config_.max_angular_radps);
   // Keep curvature when the turn rate saturates.
   if (std::abs(curvature) > 1e-6) *v = std::min(*v, std::abs(*w / curvature));
+  return false;
+}
+
+void ControlLoop::ProcessView(double now_s, double* v, double* w) noexcept {
+  // §VII-A PROCESSVIEW: move to the viewpoint (the straight path of the
+  // command, the yaw of the view), point the camera, let everything settle,
+  // then capture and detect on the perception thread.
+  if (view_phase_ == ViewPhase::kDrive) {
+    if (!Track(v, w)) return;
+    view_phase_ = ViewPhase::kSettle;
+    view_arrived_s_ = now_s;
+    settled_since_s_ = -1;
+    pan_target_ = active_.pan_rad;
+    tilt_target_ = active_.tilt_rad;
+    return;
+  }
+  if (now_s - view_arrived_s_ > config_.view_timeout_s) {
+    Finish(CommandOutcome::kTimedOut, now_s);
+    return;
+  }
+  if (view_phase_ == ViewPhase::kCapture) return;  // holding still until CaptureDone
+  if (!Still() || !PanTiltReady()) {
+    settled_since_s_ = -1;
+    return;
+  }
+  if (settled_since_s_ < 0) settled_since_s_ = now_s;
+  if (now_s - settled_since_s_ < config_.view_settle_s) return;
+  if (ports_.capture_requests == nullptr) {  // no camera (the link rejects such views)
+    Finish(CommandOutcome::kTimedOut, now_s);
+    return;
+  }
+  CaptureRequest request;
+  request.command_id = active_.id;
+  request.view_id = active_.view_id;
+  request.stamp_s = now_s;
+  request.pose_odom = pose_;
+  request.pan_rad = ports_.pan_tilt != nullptr ? pan_tilt_state_.pan_rad : pan_target_;
+  request.tilt_rad = ports_.pan_tilt != nullptr ? pan_tilt_state_.tilt_rad : tilt_target_;
+  request.odom_in_map = active_.odom_in_map;
+  request.labels = active_.labels;
+  if (ports_.capture_requests->TryPush(request)) view_phase_ = ViewPhase::kCapture;  // else: next cycle
+}
+
+void ControlLoop::ReceiveCaptures(double now_s) noexcept {
+  if (ports_.captures_done == nullptr) return;
+  while (ports_.captures_done->TryPop(&capture_)) {
+    // Only the active view's answer counts: a preempted view's comes too late.
+    if (have_active_ && active_.kind == CommandKind::kProcessView && view_phase_ == ViewPhase::kCapture &&
+        capture_.command_id == active_.id) {
+      Finish(capture_.ok ? CommandOutcome::kSucceeded : CommandOutcome::kTimedOut, now_s);
+    }
+  }
 }
 
 void ControlLoop::Step(double now_s) noexcept {
@@ -253,18 +337,17 @@ void ControlLoop::Step(double now_s) noexcept {
   const IoResult base_io = base_->Read(now_s, period, &feedback_);
   const bool base_ok = base_io == IoResult::kOk;
   if (base_ok) Odometry(feedback_);
+  if (ports_.poses != nullptr) ports_.poses->Push(now_s, pose_);
   const bool scan_fresh = laser_ != nullptr && laser_->Read(now_s, &scan_) == IoResult::kOk;
   if (scan_fresh) scan_received_s_ = now_s;
+  if (ports_.pan_tilt != nullptr) pan_tilt_io_ = ports_.pan_tilt->Read(now_s, &pan_tilt_state_);
 
-  // 2. Newest command preempts the active one.
+  // 2. Newest command preempts the active one; then the perception's answers.
   while (commands_->TryPop(&incoming_)) {
     if (have_active_) Finish(CommandOutcome::kPreempted, now_s);
-    active_ = incoming_;
-    have_active_ = true;
-    next_waypoint_ = 0;
-    turning_in_place_ = false;
-    blocked_since_s_ = -1;
+    Activate(incoming_);
   }
+  ReceiveCaptures(now_s);
 
   // 3. Path following.
   double v = 0, w = 0;
@@ -279,15 +362,19 @@ void ControlLoop::Step(double now_s) noexcept {
   const bool obstacle_stop = v > 0.02 && v_avoid < 0.02;
   v = v_avoid;
   w = w_avoid;
-  if (obstacle_stop && have_active_ && active_.kind == CommandKind::kFollowPath) {
+  const bool moving_command =
+      have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView);
+  if (obstacle_stop && moving_command) {
     if (blocked_since_s_ < 0) blocked_since_s_ = now_s;
     if (now_s - blocked_since_s_ > config_.blocked_timeout_s) Finish(CommandOutcome::kBlocked, now_s);
   } else {
     blocked_since_s_ = -1;
   }
 
-  // 5. Watchdogs.
-  const bool link_timeout = now_s - link_->last_server_message_s.load(std::memory_order_relaxed) > config_.link_timeout_s;
+  // 5. Watchdogs. Link silence in wall seconds (LoopClock).
+  const double link_silent_s =
+      clock_->WallSeconds(now_s - link_->last_server_message_s.load(std::memory_order_relaxed));
+  const bool link_timeout = link_silent_s > config_.link_timeout_s;
   const bool laser_stale = laser_ != nullptr && now_s - scan_received_s_ > config_.laser_timeout_s;
   // Before the first scan (the laser is still starting) the robot holds still
   // but keeps its command; a laser that never delivers ends it after a grace.
@@ -299,12 +386,11 @@ void ControlLoop::Step(double now_s) noexcept {
   const bool quick_stop = heartbeat_lost || fault;
   // A short link outage only pauses the path (the server's session resumes);
   // a long one, a stale laser or a drive fault ends it.
-  const bool link_lost =
-      now_s - link_->last_server_message_s.load(std::memory_order_relaxed) > config_.link_abort_s;
+  const bool link_lost = link_silent_s > config_.link_abort_s;
   if (link_timeout || laser_stale || quick_stop) {
     v = 0;
     w = 0;
-    if (have_active_ && active_.kind == CommandKind::kFollowPath &&
+    if (have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView) &&
         (link_lost || (laser_stale && !laser_starting) || quick_stop)) {
       Finish(CommandOutcome::kAbortedSafety, now_s);
     }
@@ -335,6 +421,7 @@ void ControlLoop::Step(double now_s) noexcept {
   const double left = (v_cmd_ - w_cmd_ * half_track) / config_.wheel_radius_m;
   const double right = (v_cmd_ + w_cmd_ * half_track) / config_.wheel_radius_m;
   base_->Write(now_s, period, left, right, quick_stop);
+  if (ports_.pan_tilt != nullptr) ports_.pan_tilt->Write(now_s, pan_target_, tilt_target_);
 
   // 7. Status at the telemetry rate.
   if (now_s - last_status_s_ >= 1.0 / config_.telemetry_rate_hz) {
@@ -381,29 +468,24 @@ void ControlLoop::Run() {
       std::fprintf(stderr, "avs-onboard: warning: mlockall not permitted; memory may page\n");
     }
   }
-  const int64_t period_ns = static_cast<int64_t>(1e9 / config_.rate_hz);
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  // Deadlines in loop time (the loop runs at rate_hz of loop time, so at
+  // rate_hz × time scale of wall time), absolute sleeps on CLOCK_MONOTONIC.
+  const double period = 1.0 / config_.rate_hz;
+  double next = clock_->Now();
   while (running_.load(std::memory_order_relaxed)) {
-    Step(Now());
-    next.tv_nsec += period_ns;
-    while (next.tv_nsec >= 1000000000L) {
-      next.tv_nsec -= 1000000000L;
-      ++next.tv_sec;
-    }
-    timespec now{};
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    if (now.tv_sec > next.tv_sec || (now.tv_sec == next.tv_sec && now.tv_nsec > next.tv_nsec)) {
+    Step(clock_->Now());
+    next += period;
+    const double now = clock_->Now();
+    if (now > next) {
       overruns_.fetch_add(1, std::memory_order_relaxed);
       next = now;  // skip missed cycles instead of bursting
     }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-    timespec woke{};
-    clock_gettime(CLOCK_MONOTONIC, &woke);
-    wake_latency_.Record((woke.tv_sec - next.tv_sec) * 1000000000LL + (woke.tv_nsec - next.tv_nsec));
+    clock_->SleepUntil(next);
+    const double late_s = LoopClock::MonotonicNow() - clock_->WallAt(next);
+    wake_latency_.Record(static_cast<int64_t>(late_s * 1e9));
   }
   // Leave the base stopped.
-  base_->Write(Now(), 1.0 / config_.rate_hz, 0, 0, false);
+  base_->Write(clock_->Now(), 1.0 / config_.rate_hz, 0, 0, false);
 }
 
 }  // namespace avs::onboard::control

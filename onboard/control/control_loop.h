@@ -1,6 +1,18 @@
 // The robot's 100 Hz control loop (DESIGN.md §5): read → odometry → path following
 // → obstacle avoidance → watchdogs → write.
 //
+// Commands: FollowPath, Stop, SetPanTilt and PROCESSVIEW (the paper's action,
+// §VII-A: "the robot moves to the viewpoint, points its camera and runs the
+// object detector"). A ProcessView drives to the view pose along a straight
+// path (pure pursuit, obstacle avoidance active), turns to the view's yaw,
+// points the pan-tilt unit, waits until base and unit have been still for
+// `view_settle_s`, then posts a CaptureRequest into a preallocated SPSC queue.
+// The capture and the detection run on the perception thread, never here; its
+// CaptureDone (for the active command) ends the command SUCCEEDED (TIMED_OUT if
+// the perception failed or `view_timeout_s` passed since arrival). A newer
+// command preempts it at any phase (a late CaptureDone is ignored); link loss,
+// a stale laser or a drive fault abort it like a path.
+//
 // `Step()` is one cycle: noexcept, no allocation, no locks, no logging — it talks to
 // other threads only through SPSC queues and atomics. `Run()` drives Step from a
 // dedicated thread at the configured rate (SCHED_FIFO and mlockall where permitted).
@@ -23,7 +35,9 @@
 #include "onboard/common/spsc_queue.h"
 #include "onboard/control/control_types.h"
 #include "onboard/control/hardware_interface.h"
+#include "onboard/control/loop_clock.h"
 #include "onboard/control/loop_timing.h"
+#include "onboard/control/pose_history.h"
 
 namespace avs::onboard::control {
 
@@ -42,6 +56,8 @@ struct ControlConfig {
   double max_angular_accel_radps2 = 3.0;
   // Safety.
   double safety_margin_m = 0.15;
+  // Link silence is measured in wall-clock seconds (the server link is real even
+  // when time is simulated, LoopClock); every other duration here is loop time.
   double link_timeout_s = 0.25;  // server silent this long → zero velocity (the path pauses)
   double link_abort_s = 2.0;     // ... this long → the active path is aborted
   double laser_timeout_s = 0.5;
@@ -57,6 +73,21 @@ struct ControlConfig {
   double avoidance_horizon_m = 2.0;         // arcs are checked this far ahead
   double avoidance_deviation_weight = 0.3;  // score per 1/m of curvature away from the path's
   double avoidance_clearance_weight = 0.6;  // score for a free arc over the whole horizon
+  // PROCESSVIEW: base still and pan-tilt unit in position this long before the
+  // capture; from arrival at the view pose to the detections at most
+  // view_timeout_s, else the command ends TIMED_OUT.
+  double view_settle_s = 0.5;
+  double view_timeout_s = 10.0;
+};
+
+// The loop's optional connections to the camera side (all may be null: a robot
+// without a pan-tilt unit or camera). Owned by the caller; they must outlive
+// the loop.
+struct PerceptionPorts {
+  PanTiltInterface* pan_tilt = nullptr;
+  common::SpscQueue<CaptureRequest>* capture_requests = nullptr;  // loop → perception
+  common::SpscQueue<CaptureDone>* captures_done = nullptr;        // perception → loop
+  PoseHistory* poses = nullptr;  // the loop records its odometry pose every cycle
 };
 
 // Shared with the link thread: when the server was last heard from (loop clock).
@@ -70,6 +101,13 @@ class ControlLoop {
               common::SpscQueue<ControlCommand>* commands, common::SpscQueue<CommandDone>* done,
               common::SpscQueue<StatusSample>* status);
 
+  // Call before the first Step / Start.
+  void AttachPerception(const PerceptionPorts& ports) { ports_ = ports; }
+  // The clock Run() steps by (default: time scale 1, loop time = CLOCK_MONOTONIC);
+  // its time scale also converts loop time into wall time for the link
+  // watchdog. Must outlive the loop. Call before Start.
+  void SetClock(const LoopClock* clock) { clock_ = clock != nullptr ? clock : &default_clock_; }
+
   // One control cycle at loop time `now_s`. RT-safe.
   void Step(double now_s) noexcept;
 
@@ -78,7 +116,7 @@ class ControlLoop {
   void Start();
   void Stop();
 
-  // The loop's clock: CLOCK_MONOTONIC seconds.
+  // CLOCK_MONOTONIC seconds (the loop's time at time scale 1).
   static double Now();
 
   const Pose2& pose_odom() const { return pose_; }
@@ -87,8 +125,18 @@ class ControlLoop {
   LatencyHistogram::Summary wake_latency() const { return wake_latency_.Summarize(); }
 
  private:
+  enum class ViewPhase : uint8_t { kDrive, kSettle, kCapture };
+
   void Odometry(const WheelFeedback& feedback);
+  void Activate(const ControlCommand& command) noexcept;
   void Follow(double now_s, double* v, double* w) noexcept;
+  // Pure pursuit along the active command's waypoints; true (and zero
+  // velocity) once at the goal, aligned to its yaw if align_yaw.
+  bool Track(double* v, double* w) noexcept;
+  void ProcessView(double now_s, double* v, double* w) noexcept;
+  void ReceiveCaptures(double now_s) noexcept;
+  bool Still() const noexcept;
+  bool PanTiltReady() const noexcept;
   void ScanToPoints() noexcept;
   void PointsToBase() noexcept;
   double FreeArcLength(double curvature) const noexcept;
@@ -104,6 +152,9 @@ class ControlLoop {
   common::SpscQueue<ControlCommand>* const commands_;
   common::SpscQueue<CommandDone>* const done_;
   common::SpscQueue<StatusSample>* const status_;
+  PerceptionPorts ports_;
+  LoopClock default_clock_;
+  const LoopClock* clock_ = &default_clock_;
 
   ControlCommand active_{};
   ControlCommand incoming_{};
@@ -111,6 +162,14 @@ class ControlLoop {
   int next_waypoint_ = 0;
   bool turning_in_place_ = false;
   double blocked_since_s_ = -1;
+  // PROCESSVIEW and the pan-tilt unit.
+  ViewPhase view_phase_ = ViewPhase::kDrive;
+  double view_arrived_s_ = 0;
+  double settled_since_s_ = -1;
+  double pan_target_ = 0, tilt_target_ = 0;
+  PanTiltState pan_tilt_state_{};
+  IoResult pan_tilt_io_ = IoResult::kNoData;
+  CaptureDone capture_{};
   LaserFrame scan_{};
   struct Point {
     double x, y;

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <optional>
+
 #include "onboard/control/fake_hardware.h"
 
 namespace avs::onboard::control {
@@ -11,24 +14,30 @@ struct Rig {
   ControlConfig config;
   FakeBase base;
   FakeLaser laser;
+  FakePanTilt pan_tilt;
   LinkHealth link;
   common::SpscQueue<ControlCommand> commands{8};
   common::SpscQueue<CommandDone> done{8};
   common::SpscQueue<StatusSample> status{4096};
+  common::SpscQueue<CaptureRequest> captures{4};
+  common::SpscQueue<CaptureDone> captured{4};
+  PoseHistory poses;
   std::unique_ptr<ControlLoop> loop;
   double t = 0;
 
-  Rig() {
+  explicit Rig(const std::function<void(ControlConfig*)>& configure = {}) {
     config.realtime_priority = 0;
+    if (configure) configure(&config);
     loop = std::make_unique<ControlLoop>(config, &base, &laser, &link, &commands, &done, &status);
+    loop->AttachPerception({&pan_tilt, &captures, &captured, &poses});
+  }
+  void Step(bool link_alive = true) {
+    t += 1.0 / config.rate_hz;
+    if (link_alive) link.last_server_message_s = t;
+    loop->Step(t);
   }
   void Run(double seconds, bool link_alive = true) {
-    const double period = 1.0 / config.rate_hz;
-    for (int i = 0; i < static_cast<int>(seconds * config.rate_hz); ++i) {
-      t += period;
-      if (link_alive) link.last_server_message_s = t;
-      loop->Step(t);
-    }
+    for (int i = 0; i < static_cast<int>(seconds * config.rate_hz); ++i) Step(link_alive);
   }
   void FollowTo(double x, double y, uint64_t id = 1) {
     ControlCommand c;
@@ -37,6 +46,40 @@ struct Rig {
     c.waypoint_count = 1;
     c.waypoints_odom[0] = {x, y, 0};
     ASSERT_TRUE(commands.TryPush(c));
+  }
+  // A view at (x, y, yaw) in odom with the pan-tilt at (pan, tilt).
+  void ViewAt(double x, double y, double yaw, double pan, double tilt, uint64_t id = 1) {
+    ControlCommand c;
+    c.id = id;
+    c.kind = CommandKind::kProcessView;
+    c.waypoint_count = 1;
+    c.waypoints_odom[0] = {x, y, yaw};
+    c.align_yaw = true;
+    c.pan_rad = pan;
+    c.tilt_rad = tilt;
+    c.view_id = 100 + id;
+    c.odom_in_map = {5.0, -1.0, 0.3};
+    c.labels.count = 2;
+    c.labels.ids = {3, 7};
+    ASSERT_TRUE(commands.TryPush(c));
+  }
+  // Steps until a capture request appears (at most `seconds`).
+  std::optional<CaptureRequest> RunUntilCapture(double seconds) {
+    CaptureRequest r;
+    for (int i = 0; i < static_cast<int>(seconds * config.rate_hz); ++i) {
+      Step();
+      if (captures.TryPop(&r)) return r;
+    }
+    return std::nullopt;
+  }
+  // The perception answers the view `id`; the loop ends it with `outcome`.
+  void AnswerCapture(uint64_t id, bool ok, CommandOutcome outcome) {
+    ASSERT_TRUE(captured.TryPush({id, ok}));
+    Step();
+    CommandDone d;
+    ASSERT_TRUE(done.TryPop(&d));
+    EXPECT_EQ(d.id, id);
+    EXPECT_EQ(d.outcome, outcome);
   }
   double ForwardSpeed() const {
     return 0.5 * (base.commanded_left + base.commanded_right) * config.wheel_radius_m;
@@ -210,6 +253,212 @@ TEST(ControlLoopTest, PublishesStatusAtTheTelemetryRate) {
   StatusSample s;
   while (rig.status.TryPop(&s)) ++samples;
   EXPECT_NEAR(samples, rig.config.telemetry_rate_hz, 2);
+}
+
+// --- PROCESSVIEW -----------------------------------------------------------
+
+TEST(ProcessViewTest, DrivesTurnsPointsSettlesThenRequestsACapture) {
+  Rig rig;
+  rig.ViewAt(2.0, 1.0, M_PI / 2, 0.4, -0.3);
+  const double period = 1.0 / rig.config.rate_hz;
+  double arrived_s = -1, still_and_pointed_s = -1;
+  std::optional<CaptureRequest> request;
+  CaptureRequest r;
+  for (int i = 0; i < 3000 && !request; ++i) {
+    rig.Step();
+    const Pose2& p = rig.loop->pose_odom();
+    const bool at_pose = std::hypot(p.x - 2.0, p.y - 1.0) < rig.config.goal_tolerance_m &&
+                         std::abs(std::remainder(p.yaw - M_PI / 2, 2 * M_PI)) < rig.config.yaw_tolerance_rad;
+    if (at_pose && arrived_s < 0) arrived_s = rig.t;
+    if (arrived_s < 0) {
+      // The unit is pointed only once the robot is at the view pose.
+      EXPECT_EQ(rig.pan_tilt.target_pan, 0.0) << "at t " << rig.t;
+      EXPECT_EQ(rig.pan_tilt.target_tilt, 0.0) << "at t " << rig.t;
+    }
+    const bool still = rig.base.commanded_left == 0 && rig.base.commanded_right == 0;
+    if (still && rig.pan_tilt.state.in_position && rig.pan_tilt.state.pan_rad == 0.4 && still_and_pointed_s < 0) {
+      still_and_pointed_s = rig.t;
+    }
+    if (rig.captures.TryPop(&r)) request = r;
+  }
+  ASSERT_TRUE(request) << "no capture at " << rig.loop->pose_odom().x << ", " << rig.loop->pose_odom().y;
+  ASSERT_GT(arrived_s, 0);
+  ASSERT_GT(still_and_pointed_s, 0);
+  // Settled for view_settle_s before the request, and the request says where.
+  EXPECT_GE(request->stamp_s - still_and_pointed_s, rig.config.view_settle_s - 2 * period);
+  EXPECT_LE(request->stamp_s - still_and_pointed_s, rig.config.view_settle_s + 3 * period);
+  EXPECT_EQ(request->command_id, 1u);
+  EXPECT_EQ(request->view_id, 101u);
+  EXPECT_NEAR(request->pose_odom.x, 2.0, rig.config.goal_tolerance_m);
+  EXPECT_NEAR(request->pose_odom.y, 1.0, rig.config.goal_tolerance_m);
+  EXPECT_NEAR(request->pose_odom.yaw, M_PI / 2, rig.config.yaw_tolerance_rad);
+  EXPECT_DOUBLE_EQ(request->pan_rad, 0.4);
+  EXPECT_DOUBLE_EQ(request->tilt_rad, -0.3);
+  EXPECT_DOUBLE_EQ(request->odom_in_map.x, 5.0);
+  EXPECT_DOUBLE_EQ(request->odom_in_map.yaw, 0.3);
+  ASSERT_EQ(request->labels.count, 2);
+  EXPECT_EQ(request->labels.ids[1], 7);
+  // While the perception works the robot holds still and the command stays open.
+  rig.Run(1.0);
+  CommandDone done;
+  EXPECT_FALSE(rig.done.TryPop(&done));
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+  EXPECT_FALSE(rig.captures.TryPop(&r)) << "one capture per view";
+  rig.AnswerCapture(1, true, CommandOutcome::kSucceeded);
+}
+
+TEST(ProcessViewTest, SettleTimeIsConfigurable) {
+  for (double settle_s : {0.2, 1.5}) {
+    Rig rig([&](ControlConfig* c) { c->view_settle_s = settle_s; });
+    rig.ViewAt(0.0, 0.0, 0.0, 0.0, 0.0);  // already there, nothing to point
+    const std::optional<CaptureRequest> request = rig.RunUntilCapture(5.0);
+    ASSERT_TRUE(request);
+    EXPECT_NEAR(request->stamp_s, settle_s, 0.05) << settle_s;
+  }
+}
+
+TEST(ProcessViewTest, APerceptionFailureOrSilenceEndsTimedOut) {
+  Rig rig;
+  rig.ViewAt(0.5, 0.0, 0.0, 0.0, 0.0);
+  ASSERT_TRUE(rig.RunUntilCapture(10.0));
+  rig.AnswerCapture(1, false, CommandOutcome::kTimedOut);
+  CommandDone done;
+
+  rig.ViewAt(0.5, 0.0, 0.0, 0.0, 0.0, 2);
+  ASSERT_TRUE(rig.RunUntilCapture(10.0));
+  rig.Run(rig.config.view_timeout_s - 1.0);
+  EXPECT_FALSE(rig.done.TryPop(&done));
+  rig.Run(1.5);
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.id, 2u);
+  EXPECT_EQ(done.outcome, CommandOutcome::kTimedOut);
+}
+
+TEST(ProcessViewTest, ANewerCommandPreemptsItInEveryPhase) {
+  // While driving: no capture is ever requested.
+  {
+    Rig rig;
+    rig.ViewAt(3.0, 0.0, 0.0, 0.0, 0.0, 1);
+    rig.Run(1.0);
+    rig.FollowTo(0.5, 0.0, 2);
+    rig.Run(10.0);
+    CommandDone done;
+    ASSERT_TRUE(rig.done.TryPop(&done));
+    EXPECT_EQ(done.id, 1u);
+    EXPECT_EQ(done.outcome, CommandOutcome::kPreempted);
+    CaptureRequest r;
+    EXPECT_FALSE(rig.captures.TryPop(&r));
+  }
+  // While the perception works: its late answer does not end the new command.
+  {
+    Rig rig;
+    rig.ViewAt(0.3, 0.0, 0.0, 0.0, 0.0, 1);
+    ASSERT_TRUE(rig.RunUntilCapture(10.0));
+    rig.ViewAt(0.3, 0.0, 1.0, 0.0, 0.0, 2);
+    rig.Step();
+    CommandDone done;
+    ASSERT_TRUE(rig.done.TryPop(&done));
+    EXPECT_EQ(done.id, 1u);
+    EXPECT_EQ(done.outcome, CommandOutcome::kPreempted);
+    ASSERT_TRUE(rig.captured.TryPush({1, true}));  // the old view's answer
+    rig.Run(0.2);
+    EXPECT_FALSE(rig.done.TryPop(&done)) << "a preempted view's capture does not complete the next one";
+    const std::optional<CaptureRequest> second = rig.RunUntilCapture(10.0);
+    ASSERT_TRUE(second);
+    EXPECT_EQ(second->command_id, 2u);
+    rig.AnswerCapture(2, true, CommandOutcome::kSucceeded);
+  }
+}
+
+TEST(ProcessViewTest, LinkLossAndDriveFaultsAbortIt) {
+  {
+    Rig rig;
+    rig.ViewAt(0.3, 0.0, 0.0, 0.0, 0.0);
+    ASSERT_TRUE(rig.RunUntilCapture(10.0));
+    rig.Run(rig.config.link_abort_s + 0.1, /*link_alive=*/false);
+    CommandDone done;
+    ASSERT_TRUE(rig.done.TryPop(&done));
+    EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+  }
+  {
+    Rig rig;
+    rig.ViewAt(3.0, 0.0, 0.0, 0.0, 0.0);
+    rig.Run(1.0);
+    rig.base.feedback.heartbeat_lost = true;
+    rig.Step();
+    CommandDone done;
+    ASSERT_TRUE(rig.done.TryPop(&done));
+    EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+    EXPECT_TRUE(rig.base.quick_stop);
+  }
+}
+
+TEST(ProcessViewTest, ObstacleAvoidanceStaysActiveOnTheWayToAView) {
+  // A wall across the straight path to the view: the robot stops short of the
+  // margin and the view ends BLOCKED; no capture is taken.
+  Rig rig([](ControlConfig* c) { c->blocked_timeout_s = 2.0; });
+  rig.ViewAt(4.0, 0.0, 0.0, 0.0, 0.0);
+  double closest = 1e9;
+  CommandDone done;
+  bool finished = false;
+  for (int i = 0; i < 2000 && !finished; ++i) {
+    rig.laser.SetScene(rig.loop->pose_odom(), 1.5, {});
+    rig.Step();
+    closest = std::min(closest, 1.5 - rig.loop->pose_odom().x);
+    finished = rig.done.TryPop(&done);
+  }
+  ASSERT_TRUE(finished);
+  EXPECT_EQ(done.outcome, CommandOutcome::kBlocked);
+  EXPECT_GE(closest, rig.config.robot_radius_m + rig.config.safety_margin_m - 0.01);
+  CaptureRequest r;
+  EXPECT_FALSE(rig.captures.TryPop(&r));
+}
+
+TEST(ProcessViewTest, SetPanTiltEndsOnceTheUnitIsInPosition) {
+  Rig rig;
+  rig.pan_tilt.speed_radps = 0.5;
+  ControlCommand c;
+  c.id = 1;
+  c.kind = CommandKind::kSetPanTilt;
+  c.pan_rad = -1.0;
+  c.tilt_rad = 0.2;
+  ASSERT_TRUE(rig.commands.TryPush(c));
+  rig.Run(1.5);  // 1 rad at 0.5 rad/s takes 2 s
+  CommandDone done;
+  EXPECT_FALSE(rig.done.TryPop(&done));
+  rig.Run(1.0);
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kSucceeded);
+  EXPECT_DOUBLE_EQ(rig.pan_tilt.state.pan_rad, -1.0);
+  EXPECT_DOUBLE_EQ(rig.pan_tilt.state.tilt_rad, 0.2);
+}
+
+TEST(ControlLoopTest, RecordsItsOdometryInThePoseHistory) {
+  Rig rig;
+  rig.FollowTo(2.0, 0.0);
+  rig.Run(2.0);
+  const std::optional<PoseHistory::Sample> latest = rig.poses.Latest();
+  ASSERT_TRUE(latest);
+  EXPECT_DOUBLE_EQ(latest->stamp_s, rig.t);
+  EXPECT_DOUBLE_EQ(latest->pose.x, rig.loop->pose_odom().x);
+  const std::optional<Pose2> earlier = rig.poses.At(rig.t - 1.0);
+  ASSERT_TRUE(earlier);
+  EXPECT_LT(earlier->x, latest->pose.x - 0.2) << "the robot was behind a second ago";
+}
+
+TEST(ControlLoopTest, LinkWatchdogCountsWallSecondsUnderATimeScale) {
+  // At 10x, 1 s of loop time is 0.1 s of wall time: within the 0.25 s link
+  // timeout. 3 s of loop time (0.3 s wall) is not.
+  LoopClock fast(10.0);
+  Rig rig;
+  rig.loop->SetClock(&fast);
+  rig.FollowTo(20.0, 0.0);
+  rig.Run(2.0);
+  ASSERT_GT(rig.ForwardSpeed(), 0.1);
+  rig.Run(1.0, /*link_alive=*/false);
+  EXPECT_GT(rig.ForwardSpeed(), 0.1);
+  rig.Run(2.0, /*link_alive=*/false);
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
 }
 
 }  // namespace

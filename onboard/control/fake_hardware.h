@@ -1,5 +1,6 @@
 // Fakes of the control loop's hardware for tests: an ideal wheel base that
-// integrates commanded velocities, and a laser that returns a programmable scan.
+// integrates commanded velocities, a laser that returns a programmable scan, and
+// a pan-tilt unit that slews to its target at a fixed rate.
 #pragma once
 
 #include <cmath>
@@ -7,7 +8,6 @@
 #include <vector>
 
 #include "onboard/control/control_types.h"
-
 #include "onboard/control/hardware_interface.h"
 
 namespace avs::onboard::control {
@@ -98,6 +98,36 @@ class FakeLaser : public LaserInterface {
 
   LaserFrame frame;
   bool publishing = true;
+};
+
+class FakePanTilt : public PanTiltInterface {
+ public:
+  absl::Status Configure() override { return absl::OkStatus(); }
+  absl::Status Activate() override { return absl::OkStatus(); }
+  IoResult Read(double now_s, PanTiltState* out) noexcept override {
+    const double dt = last_s < 0 ? 0 : now_s - last_s;
+    last_s = now_s;
+    const double step = speed_radps * dt;
+    auto slew = [step](double from, double to) {
+      return std::abs(to - from) <= step ? to : from + (to > from ? step : -step);
+    };
+    state.pan_rad = slew(state.pan_rad, target_pan);
+    state.tilt_rad = slew(state.tilt_rad, target_tilt);
+    state.in_position = state.pan_rad == target_pan && state.tilt_rad == target_tilt;
+    *out = state;
+    return state.fault ? IoResult::kError : IoResult::kOk;
+  }
+  IoResult Write(double, double pan_rad, double tilt_rad) noexcept override {
+    target_pan = pan_rad;
+    target_tilt = tilt_rad;
+    return IoResult::kOk;
+  }
+  void Deactivate() override {}
+
+  PanTiltState state;
+  double target_pan = 0, target_tilt = 0;
+  double speed_radps = 1.0;
+  double last_s = -1;
 };
 
 }  // namespace avs::onboard::control

@@ -1,4 +1,5 @@
-// Hardware seen by the control loop: the wheel base and the laser. Backends
+// Hardware seen by the control loop: the wheel base, the laser and the
+// pan-tilt unit that carries the camera. Backends
 // (real CAN drives, the simulator, replay, fakes for tests) implement these.
 //
 // Lifecycle (STYLE.md, ros2_control): Configure() allocates, opens and validates;
@@ -64,6 +65,27 @@ class LaserInterface {
   virtual absl::Status Activate() = 0;
   // kOk with a new scan in `*out`, kNoData when none arrived since the last call.
   virtual IoResult Read(double now_s, LaserFrame* out) noexcept = 0;
+  virtual void Deactivate() = 0;
+};
+
+// The pan-tilt unit's reading. Angles follow command.proto: pan positive left
+// (counter-clockwise seen from above), tilt positive UP.
+struct PanTiltState {
+  double pan_rad = 0;
+  double tilt_rad = 0;
+  bool in_position = false;  // at the last commanded target, not moving
+  bool fault = false;
+};
+
+class PanTiltInterface {
+ public:
+  virtual ~PanTiltInterface() = default;
+  virtual absl::Status Configure() = 0;
+  virtual absl::Status Activate() = 0;
+  virtual IoResult Read(double now_s, PanTiltState* out) noexcept = 0;
+  // Commands the target angles (within the unit's limits; the link validates
+  // them against LinkCapabilities).
+  virtual IoResult Write(double now_s, double pan_rad, double tilt_rad) noexcept = 0;
   virtual void Deactivate() = 0;
 };
 

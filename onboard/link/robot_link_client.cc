@@ -1,10 +1,10 @@
 #include "onboard/link/robot_link_client.h"
 
-#include <time.h>
-
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <optional>
 #include <cstdio>
 #include <functional>
 #include <random>
@@ -19,11 +19,7 @@ namespace {
 using control::CommandKind;
 using control::ControlLoop;
 
-double RealtimeNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
-}
+double RealtimeNow() { return control::LoopClock::RealtimeNow(); }
 
 double ToSeconds(const google::protobuf::Timestamp& t) { return t.seconds() + t.nanos() * 1e-9; }
 
@@ -57,8 +53,7 @@ RobotLinkClient::RobotLinkClient(LinkConfig config, avs::v1::Hello hello, LinkCa
       health_(health),
       to_loop_(to_loop),
       from_loop_(from_loop),
-      status_(status),
-      realtime_offset_s_(RealtimeNow() - ControlLoop::Now()) {}
+      status_(status) {}
 
 RobotLinkClient::~RobotLinkClient() { Stop(); }
 
@@ -78,7 +73,7 @@ std::string RobotLinkClient::session_id() const {
 }
 
 google::protobuf::Timestamp RobotLinkClient::RobotStamp(double loop_s) const {
-  const double t = loop_s + realtime_offset_s_;
+  const double t = clock_->RobotTime(loop_s);
   google::protobuf::Timestamp stamp;
   stamp.set_seconds(static_cast<int64_t>(std::floor(t)));
   stamp.set_nanos(static_cast<int32_t>((t - std::floor(t)) * 1e9));
@@ -144,6 +139,12 @@ void RobotLinkClient::DrainLoop(std::deque<avs::v1::ConnectRequest>* out) {
     result->mutable_final_pose_odom()->set_x(done.pose_odom.x);
     result->mutable_final_pose_odom()->set_y(done.pose_odom.y);
     result->mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
+    if (view_results_ != nullptr) {
+      std::optional<std::vector<avs::v1::Detection>> detections = view_results_->Take(done.id);
+      if (detections && done.outcome == control::CommandOutcome::kSucceeded) {
+        for (avs::v1::Detection& d : *detections) *result->add_detections() = std::move(d);
+      }
+    }
     Record(recorder::kResultTopic, *result);
     out->push_back(std::move(m));
   }
@@ -155,14 +156,18 @@ avs::v1::AckStatus RobotLinkClient::Validate(const avs::v1::Command& command, co
     return avs::v1::ACK_STATUS_REJECTED_INVALID;
   }
   if (seen_command_ids_.count(command.id()) > 0) return avs::v1::ACK_STATUS_REJECTED_DUPLICATE;
-  const double age = RealtimeNow() - ToSeconds(command.header().stamp());
+  // On the robot clock, then in wall seconds (the server stamps with the robot's
+  // last reading plus its own wall time since).
+  const double age =
+      clock_->WallSeconds(clock_->RobotTime(clock_->Now()) - ToSeconds(command.header().stamp()));
   if (age > config_.command_max_age_s || age < -config_.command_max_age_s) {
     return avs::v1::ACK_STATUS_REJECTED_STALE;
   }
   *c = control::ControlCommand{};
   c->id = command.id();
   if (!capabilities_.base &&
-      (command.action_case() == avs::v1::Command::kStop || command.action_case() == avs::v1::Command::kFollowPath)) {
+      (command.action_case() == avs::v1::Command::kStop || command.action_case() == avs::v1::Command::kFollowPath ||
+       command.action_case() == avs::v1::Command::kProcessView)) {
     return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
   }
   switch (command.action_case()) {
@@ -192,17 +197,60 @@ avs::v1::AckStatus RobotLinkClient::Validate(const avs::v1::Command& command, co
     }
     case avs::v1::Command::kSetPanTilt:
       if (!capabilities_.pan_tilt) return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
+      if (!PanTiltWithinLimits(command.set_pan_tilt().pan_rad(), command.set_pan_tilt().tilt_rad())) {
+        return avs::v1::ACK_STATUS_REJECTED_INVALID;
+      }
       c->kind = CommandKind::kSetPanTilt;
       c->pan_rad = command.set_pan_tilt().pan_rad();
       c->tilt_rad = command.set_pan_tilt().tilt_rad();
       break;
     case avs::v1::Command::kProcessView:
-      if (!capabilities_.detector) return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
-      c->kind = CommandKind::kProcessView;
-      break;
+      return ConvertProcessView(command.process_view(), c);
     default:
       return avs::v1::ACK_STATUS_REJECTED_INVALID;
   }
+  return avs::v1::ACK_STATUS_ACCEPTED;
+}
+
+bool RobotLinkClient::PanTiltWithinLimits(double pan_rad, double tilt_rad) const {
+  return pan_rad >= capabilities_.pan_min_rad && pan_rad <= capabilities_.pan_max_rad &&
+         tilt_rad >= capabilities_.tilt_min_rad && tilt_rad <= capabilities_.tilt_max_rad;
+}
+
+avs::v1::AckStatus RobotLinkClient::ConvertProcessView(const avs::v1::ProcessView& view,
+                                                       control::ControlCommand* c) const {
+  if (!capabilities_.detector || !capabilities_.pan_tilt) return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;
+  if (!view.has_pose() || !PanTiltWithinLimits(view.pan_rad(), view.tilt_rad()) ||
+      view.labels_size() > control::LabelSet::kMax) {
+    return avs::v1::ACK_STATUS_REJECTED_INVALID;
+  }
+  const std::vector<std::string>& known = capabilities_.detector_labels;
+  control::LabelSet& labels = c->labels;
+  labels.count = 0;
+  if (view.labels_size() == 0) {  // every label the detector knows
+    for (size_t i = 0; i < known.size() && labels.count < control::LabelSet::kMax; ++i) {
+      labels.ids[labels.count++] = static_cast<uint16_t>(i);
+    }
+  }
+  for (const std::string& label : view.labels()) {
+    const auto it = std::find(known.begin(), known.end(), label);
+    if (it == known.end()) return avs::v1::ACK_STATUS_REJECTED_UNSUPPORTED;  // no model for it
+    const auto id = static_cast<uint16_t>(it - known.begin());
+    if (std::find(labels.ids.begin(), labels.ids.begin() + labels.count, id) == labels.ids.begin() + labels.count) {
+      labels.ids[labels.count++] = id;
+    }
+  }
+  c->odom_in_map = map_to_odom_;
+  if (view.has_map_to_odom()) {
+    c->odom_in_map = {view.map_to_odom().pose().x(), view.map_to_odom().pose().y(), view.map_to_odom().pose().yaw()};
+  }
+  c->kind = CommandKind::kProcessView;
+  c->waypoint_count = 1;
+  c->waypoints_odom[0] = MapToOdom(c->odom_in_map, view.pose().x(), view.pose().y(), view.pose().yaw());
+  c->align_yaw = true;
+  c->pan_rad = view.pan_rad();
+  c->tilt_rad = view.tilt_rad();
+  c->view_id = view.view_id();
   return avs::v1::ACK_STATUS_ACCEPTED;
 }
 
@@ -230,7 +278,7 @@ void RobotLinkClient::HandleServerMessage(const avs::v1::ConnectResponse& messag
         stats_.commands_rejected++;
       }
       avs::v1::ConnectRequest ack;
-      *ack.mutable_command_ack()->mutable_header()->mutable_stamp() = RobotStamp(ControlLoop::Now());
+      *ack.mutable_command_ack()->mutable_header()->mutable_stamp() = RobotStamp(clock_->Now());
       ack.mutable_command_ack()->set_command_id(command.id());
       ack.mutable_command_ack()->set_status(status);
       Record(recorder::kAckTopic, ack.command_ack());
@@ -253,7 +301,7 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
       stub->Connect(&context);
   avs::v1::ConnectRequest hello;
   *hello.mutable_hello() = hello_;
-  *hello.mutable_hello()->mutable_stamp() = RobotStamp(ControlLoop::Now());
+  *hello.mutable_hello()->mutable_stamp() = RobotStamp(clock_->Now());
   hello.mutable_hello()->set_heartbeat_period_s(config_.heartbeat_period_s);
   if (!stream->Write(hello)) {
     stream->Finish();
@@ -267,7 +315,8 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
   std::thread reader([&] {
     avs::v1::ConnectResponse message;
     while (stream->Read(&message)) {
-      health_->last_server_message_s.store(ControlLoop::Now());
+      last_server_wall_s_.store(ControlLoop::Now());
+      health_->last_server_message_s.store(clock_->Now());
       std::lock_guard<std::mutex> lock(inbox_mu);
       inbox.push_back(std::move(message));
       inbox_cv.notify_one();
@@ -331,11 +380,11 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
         out.push_back(std::move(m));
       }
     }
-    const double now = ControlLoop::Now();
+    const double now = ControlLoop::Now();  // wall
     if (now >= next_heartbeat) {
       next_heartbeat = now + config_.heartbeat_period_s;
       avs::v1::ConnectRequest hb;
-      *hb.mutable_heartbeat()->mutable_stamp() = RobotStamp(now);
+      *hb.mutable_heartbeat()->mutable_stamp() = RobotStamp(clock_->Now());
       hb.mutable_heartbeat()->set_sent(sent);
       out.push_back(std::move(hb));
     }
@@ -351,7 +400,7 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
       out.pop_front();
     }
     if (write_failed || done) break;
-    if (now - health_->last_server_message_s.load() > config_.server_timeout_s) {
+    if (now - last_server_wall_s_.load() > config_.server_timeout_s) {
       std::fprintf(stderr, "avs-onboard: server silent for %.1f s, reconnecting\n", config_.server_timeout_s);
       break;
     }

@@ -9,7 +9,15 @@
 // Commands are validated here, off the RT thread: non-finite values, id 0, a
 // reused id, a stale stamp or an unsupported action are acknowledged as rejected
 // and counted; valid ones are converted from the map to the odom frame with the
-// latest map->odom and handed to the loop.
+// latest map->odom (or the one the command carries) and handed to the loop.
+// ProcessView needs the detector capability (else REJECTED_UNSUPPORTED, as for
+// labels the detector has no model of); a missing pose or pan/tilt angles beyond
+// the unit's limits are REJECTED_INVALID; no labels means every label the
+// detector knows. Its CommandResult carries the view's detections (ViewResults).
+//
+// Time: message stamps are on the robot clock of the LoopClock (SetClock), so
+// in simulation they are simulated time; the link's own timing (heartbeats,
+// server silence, reconnect backoff, command age) is wall-clock seconds.
 #pragma once
 
 #include <atomic>
@@ -20,11 +28,14 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "avs/v1/robot_link.grpc.pb.h"
 #include "onboard/common/spsc_queue.h"
 #include "onboard/control/control_loop.h"
 #include "onboard/control/control_types.h"
+#include "onboard/control/loop_clock.h"
+#include "onboard/link/view_results.h"
 #include "onboard/recorder/recorder.h"
 
 namespace avs::onboard::link {
@@ -36,7 +47,8 @@ struct LinkConfig {
   double server_timeout_s = 1.0;
   double reconnect_initial_s = 0.1;
   double reconnect_max_s = 2.0;
-  // Commands stamped further than this from the robot clock are stale.
+  // Commands stamped further than this from the robot clock are stale (wall
+  // seconds: under a time scale X the robot clock may be X times as far off).
   double command_max_age_s = 1.0;
   int64_t max_message_bytes = 16 * 1024 * 1024;
   // Telemetry messages buffered while disconnected or slow (oldest dropped beyond).
@@ -58,8 +70,14 @@ struct LinkStats {
 // Actions this robot can execute; others are acknowledged UNSUPPORTED.
 struct LinkCapabilities {
   bool base = true;  // Stop and FollowPath (false: a replayed robot cannot move)
-  bool pan_tilt = false;
+  bool pan_tilt = false;  // SetPanTilt, within the limits below
+  // ProcessView (needs base and pan_tilt too): the labels the detector has
+  // models for, at most control::LabelSet::kMax; ControlCommand::labels index it.
   bool detector = false;
+  std::vector<std::string> detector_labels;
+  // Pan-tilt limits, radians (pan positive left, tilt positive up).
+  double pan_min_rad = 0, pan_max_rad = 0;
+  double tilt_min_rad = 0, tilt_max_rad = 0;
 };
 
 class RobotLinkClient {
@@ -81,6 +99,12 @@ class RobotLinkClient {
   // Everything published, received and acknowledged also goes to `recorder`
   // (may be null). Call before Start(); the recorder must outlive the client.
   void SetRecorder(recorder::Recorder* recorder) { recorder_ = recorder; }
+  // Where the perception leaves each processed view's detections (may be null:
+  // results carry none). Call before Start(); must outlive the client.
+  void SetViewResults(ViewResults* results) { view_results_ = results; }
+  // The loop's clock (default: time scale 1). Call before Start(); must outlive
+  // the client.
+  void SetClock(const control::LoopClock* clock) { clock_ = clock != nullptr ? clock : &default_clock_; }
 
   bool connected() const { return connected_.load(); }
   const LinkStats& stats() const { return stats_; }
@@ -92,6 +116,8 @@ class RobotLinkClient {
   void Session(avs::v1::RobotLink::Stub* stub);
   void HandleServerMessage(const avs::v1::ConnectResponse& message, std::deque<avs::v1::ConnectRequest>* out);
   avs::v1::AckStatus Validate(const avs::v1::Command& command, control::ControlCommand* converted);
+  avs::v1::AckStatus ConvertProcessView(const avs::v1::ProcessView& view, control::ControlCommand* converted) const;
+  bool PanTiltWithinLimits(double pan_rad, double tilt_rad) const;
   void DrainLoop(std::deque<avs::v1::ConnectRequest>* out);
   google::protobuf::Timestamp RobotStamp(double loop_s) const;
   void Record(std::string_view topic, const google::protobuf::Message& message);
@@ -104,9 +130,12 @@ class RobotLinkClient {
   common::SpscQueue<control::CommandDone>* const from_loop_;
   common::SpscQueue<control::StatusSample>* const status_;
 
-  // Robot clock (CLOCK_REALTIME) minus loop clock (CLOCK_MONOTONIC), seconds.
-  const double realtime_offset_s_;
+  control::LoopClock default_clock_;
+  const control::LoopClock* clock_ = &default_clock_;
   recorder::Recorder* recorder_ = nullptr;
+  ViewResults* view_results_ = nullptr;
+  // When the server was last heard from, wall (monotonic) seconds.
+  std::atomic<double> last_server_wall_s_{-1e9};
   LinkStats stats_;
   std::atomic<bool> running_{false};
   std::atomic<bool> connected_{false};

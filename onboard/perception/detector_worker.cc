@@ -90,6 +90,7 @@ DetectorWorkerStats DetectorWorker::stats() const {
 DetectionResult DetectorWorker::Process(const DetectionFrame& frame) const {
   DetectionResult result;
   result.view_id = frame.view_id;
+  result.request_id = frame.request_id;
   result.stamp_ns = frame.stamp_ns;
   result.frame_id = frame.frame_id;
   const auto start = std::chrono::steady_clock::now();

@@ -40,6 +40,7 @@ namespace avs::onboard::perception {
 
 struct DetectionFrame {
   uint64_t view_id = 0;  // ProcessView.view_id, 0 for opportunistic frames
+  uint64_t request_id = 0;  // the submitter's own tag (e.g. the command id), echoed in the result
   int64_t stamp_ns = 0;  // capture time (robot clock)
   cv::Mat image;         // CV_8UC3 BGR or CV_8UC1
   cv::Mat depth;         // optional, registered to `image` (object_detector.h)
@@ -52,6 +53,7 @@ struct DetectionFrame {
 
 struct DetectionResult {
   uint64_t view_id = 0;
+  uint64_t request_id = 0;
   int64_t stamp_ns = 0;
   std::string frame_id;
   // OK, or why the frame could not be processed (bad image, unknown label,

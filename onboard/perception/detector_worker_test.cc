@@ -70,13 +70,16 @@ TEST_F(WorkerTest, DetectsOnItsThreadAndLocatesInTheFrame) {
   ASSERT_TRUE(worker.ok()) << worker.status();
   // Camera 1.4 m up at (2, 3), looking along map +y.
   const Rigid3 X_map_optical{cv::Matx33d(1, 0, 0, 0, 0, 1, 0, -1, 0), cv::Vec3d(2.0, 3.0, 1.4)};
-  EXPECT_EQ((*worker)->Submit(CerealFrame(42, 7 * kSecond, X_map_optical)), SubmitOutcome::kQueued);
+  DetectionFrame frame = CerealFrame(42, 7 * kSecond, X_map_optical);
+  frame.request_id = 9001;
+  EXPECT_EQ((*worker)->Submit(std::move(frame)), SubmitOutcome::kQueued);
   ASSERT_TRUE((*worker)->WaitIdle(60.0));
   ASSERT_EQ(collector.results.size(), 1U);
   EXPECT_NE(callback_thread, std::this_thread::get_id());
   const DetectionResult& r = collector.results[0];
   ASSERT_TRUE(r.status.ok()) << r.status;
   EXPECT_EQ(r.view_id, 42U);
+  EXPECT_EQ(r.request_id, 9001U) << "the submitter's tag comes back";
   EXPECT_EQ(r.stamp_ns, 7 * kSecond);
   EXPECT_EQ(r.frame_id, "map");
   EXPECT_GT(r.processing_s, 0.0);
