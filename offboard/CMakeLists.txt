@@ -1,6 +1,7 @@
 add_subdirectory(mapping)
 add_subdirectory(place_map)
 add_subdirectory(knowledge)
+add_subdirectory(place_properties)
 add_subdirectory(semantics)
 add_subdirectory(planner)
 add_subdirectory(world_model)
