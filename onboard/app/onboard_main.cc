@@ -73,7 +73,7 @@ int Run(int argc, char** argv) {
   std::string start, place_object;
   flags.AddString("start", &start, "sim: start pose X,Y,YAW (m, m, rad; world frame), overrides hardware.sim.start");
   flags.AddString("place-object", &place_object,
-                  "sim: put an object in the world for this run, LABEL@FURNITURE[:DX:DY] (e.g. cereal_box@k_table)");
+                  "sim: put an object in the world for this run, LABEL@FURNITURE[:DX:DY[:YAW]] (e.g. cereal_box@k_table)");
   int exit_code = 0;
   if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
   if (!(std::isfinite(time_scale) && time_scale >= 0.01 && time_scale <= 100)) {

@@ -37,7 +37,7 @@ absl::StatusOr<sim::ObjectSpec> ParseObjectPlacement(const std::string& text) {
   const size_t at = text.find('@');
   if (at == std::string::npos || at == 0 || at + 1 == text.size()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--place-object: want LABEL@FURNITURE[:DX:DY], e.g. cereal_box@k_table, got '", text, "'"));
+        absl::StrCat("--place-object: want LABEL@FURNITURE[:DX:DY[:YAW]], e.g. cereal_box@k_table, got '", text, "'"));
   }
   sim::ObjectSpec spec;
   const std::string label = text.substr(0, at);
@@ -49,10 +49,11 @@ absl::StatusOr<sim::ObjectSpec> ParseObjectPlacement(const std::string& text) {
   if (colon != std::string::npos) {
     absl::StatusOr<std::vector<double>> offset = Numbers(rest.substr(colon + 1), ':', "--place-object");
     if (!offset.ok()) return offset.status();
-    if (offset->size() != 2) {
-      return absl::InvalidArgumentError(absl::StrCat("--place-object: the offset is DX:DY, got '", text, "'"));
+    if (offset->size() != 2 && offset->size() != 3) {
+      return absl::InvalidArgumentError(absl::StrCat("--place-object: after the furniture comes DX:DY[:YAW], got '", text, "'"));
     }
     spec.offset = {(*offset)[0], (*offset)[1]};
+    if (offset->size() == 3) spec.yaw_rad = (*offset)[2];
     rest = rest.substr(0, colon);
   }
   spec.on = rest;

@@ -3,9 +3,10 @@
 // a trial: worlds never contain targets, tools/sim/README.md).
 //
 //   --start X,Y,YAW                 metres, metres, radians in the world frame
-//   --place-object LABEL@FURNITURE[:DX:DY]
-//                                   e.g. cereal_box@k_table or cereal_box@k_table:0.35:0
-//                                   (offset in the furniture frame, on its top surface)
+//   --place-object LABEL@FURNITURE[:DX:DY[:YAW]]
+//                                   e.g. cereal_box@k_table or cereal_box@k_table:0.35:0:1.5708
+//                                   (offset and yaw in the furniture frame, on its top surface;
+//                                   yaw 0: the object's front faces the furniture's front, -y)
 #pragma once
 
 #include <array>
