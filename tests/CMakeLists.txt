@@ -38,7 +38,7 @@ add_dependencies(process_view_integration_test avs-onboard)
 
 avs_cc_test(NAME shipped_configs_test
   SRCS shipped_configs_test.cc
-  DEPS avs::robot_config avs::server_config avs::sim_world avs::knowledge)
+  DEPS avs::robot_config avs::server_config avs::sim_world avs::knowledge avs::place_properties)
 
 avs_cc_test(NAME base_on_can_test
   SRCS base_on_can_test.cc

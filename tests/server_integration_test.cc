@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -263,6 +264,164 @@ TEST(ServerIntegrationTest, SigtermShutsDownCleanlyWithAStreamOpen) {
   server.process().Signal(SIGTERM);
   EXPECT_EQ(server.process().Wait(std::chrono::seconds(10)), std::optional<int>(0));
   EXPECT_THAT(server.process().Stdout(), HasSubstr("stopped"));
+}
+
+// Telemetry of a robot standing in the middle of a 4 m x 4 m box room, sent by hand:
+// odometry, laser scans of the walls and depth points of the wall ahead (camera 1 m up,
+// looking along +x: packed little-endian float32 in camera_optical, as avs-onboard sends).
+void SendBoxRoomTelemetry(HandRobot* robot, int scans) {
+  uint64_t sequence = 0;
+  auto send = [&](avs::v1::Telemetry t) {
+    avs::v1::ConnectRequest request;
+    t.set_sequence(++sequence);
+    *request.mutable_telemetry() = std::move(t);
+    ASSERT_TRUE(robot->stream->Write(request));
+  };
+  auto stamp = [](double s, google::protobuf::Timestamp* t) {
+    t->set_seconds(static_cast<int64_t>(s));
+    t->set_nanos(static_cast<int32_t>((s - std::floor(s)) * 1e9));
+  };
+  for (int k = 0; k < scans; ++k) {
+    const double t0 = 100.0 + 0.1 * k;
+    avs::v1::Telemetry odometry;
+    stamp(t0, odometry.mutable_odometry()->mutable_header()->mutable_stamp());
+    send(odometry);
+    avs::v1::Telemetry scan;
+    avs::v1::LaserScan* l = scan.mutable_laser_scan();
+    stamp(t0 + 0.01, l->mutable_header()->mutable_stamp());
+    const int rays = 667;
+    const double a0 = -2.0944, inc = 4.1888 / (rays - 1);
+    l->set_angle_min(static_cast<float>(a0));
+    l->set_angle_increment(static_cast<float>(inc));
+    l->set_angle_max(static_cast<float>(a0 + inc * (rays - 1)));
+    l->set_range_min(0.05f);
+    l->set_range_max(5.6f);
+    for (int i = 0; i < rays; ++i) {
+      const double a = a0 + inc * i;
+      l->add_ranges(static_cast<float>(std::min(2.0 / std::max(std::abs(std::cos(a)), 1e-9),
+                                                2.0 / std::max(std::abs(std::sin(a)), 1e-9))));
+    }
+    send(scan);
+    avs::v1::Telemetry depth;
+    avs::v1::DepthPoints* d = depth.mutable_depth_points();
+    stamp(t0 + 0.02, d->mutable_header()->mutable_stamp());
+    d->mutable_header()->set_frame_id("camera_optical");
+    d->mutable_sensor_pose_odom()->mutable_position()->set_z(1.0);
+    auto* q = d->mutable_sensor_pose_odom()->mutable_orientation();  // optical z = +x, x = -y, y = -z
+    q->set_w(0.5);
+    q->set_x(-0.5);
+    q->set_y(0.5);
+    q->set_z(-0.5);
+    std::vector<float> xyz;
+    for (float u = -0.5f; u <= 0.5f; u += 0.05f) {
+      for (float v = -0.4f; v <= 0.4f; v += 0.05f) xyz.insert(xyz.end(), {u, v, 2.0f});
+    }
+    d->set_points(std::string(reinterpret_cast<const char*>(xyz.data()), xyz.size() * sizeof(float)));
+    d->set_point_count(static_cast<uint32_t>(xyz.size() / 3));
+    d->set_range_max(4.0f);
+    send(depth);
+  }
+}
+
+TEST(ServerIntegrationTest, OccupancyGridAndOctoMapExportsWithStatuses) {
+  Server server;
+  auto search = avs::v1::SearchService::NewStub(server.channel());
+  auto link = avs::v1::RobotLink::NewStub(server.channel());
+  HandRobot robot(link.get(), "mapper");
+  ASSERT_TRUE(robot.got_first);
+  auto grid = [&](const std::string& robot_id, avs::v1::GetOccupancyGridResponse* response,
+                  const std::string& image = "") {
+    avs::v1::GetOccupancyGridRequest request;
+    request.set_robot_id(robot_id);
+    request.set_image_name(image);
+    return search->GetOccupancyGrid(Context().get(), request, response);
+  };
+  auto octomap = [&](const std::string& robot_id, uint64_t room, avs::v1::GetOctoMapResponse* response) {
+    avs::v1::GetOctoMapRequest request;
+    request.set_robot_id(robot_id);
+    request.set_room_id(room);
+    return search->GetOctoMap(Context().get(), request, response);
+  };
+  avs::v1::GetOccupancyGridResponse g;
+  avs::v1::GetOctoMapResponse o;
+  EXPECT_EQ(grid("ghost", &g).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(grid("", &g).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(grid("mapper", &g, "../etc/map.pgm").error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(grid("mapper", &g).error_code(), grpc::StatusCode::FAILED_PRECONDITION);  // nothing mapped yet
+  EXPECT_EQ(octomap("ghost", 0, &o).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(octomap("mapper", 0, &o).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(octomap("mapper", uint64_t{1} << 63, &o).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+
+  SendBoxRoomTelemetry(&robot, 8);
+  ASSERT_TRUE(WaitFor([&] { return octomap("mapper", 0, &o).ok(); }, std::chrono::seconds(10)));
+  ASSERT_TRUE(grid("mapper", &g, "box.pgm").ok());
+  // The laser's 240° see x from -1.15 m (where the ray at 120° meets the side walls) to the wall at 2 m.
+  EXPECT_NEAR(g.grid().width() * g.grid().resolution_m(), 3.2, 0.2);
+  EXPECT_NEAR(g.grid().height() * g.grid().resolution_m(), 4.0, 0.3);
+  EXPECT_EQ(g.grid().cells().size(), size_t{g.grid().width()} * g.grid().height());
+  EXPECT_NE(g.grid().cells().find(static_cast<char>(100)), std::string::npos);
+  EXPECT_NE(g.grid().cells().find(static_cast<char>(0)), std::string::npos);
+  EXPECT_EQ(g.pgm().rfind("P5\n", 0), 0u);
+  EXPECT_THAT(g.yaml(), HasSubstr("image: box.pgm\n"));
+  EXPECT_EQ(o.octomap_binary().rfind("# Octomap OcTree binary file", 0), 0u);
+  EXPECT_DOUBLE_EQ(o.resolution_m(), 0.1);
+  EXPECT_GT(o.occupied_cells(), 50u);  // the wall patch, 1 m x 0.8 m at 10 cm
+  EXPECT_GT(o.free_cells(), o.occupied_cells());
+  // The room the robot stands in holds the wall it looks at; an unknown room is NOT_FOUND.
+  avs::v1::GetPlaceMapRequest place_request;
+  place_request.set_robot_id("mapper");
+  avs::v1::GetPlaceMapResponse places;
+  ASSERT_TRUE(search->GetPlaceMap(Context().get(), place_request, &places).ok());
+  ASSERT_EQ(places.place_map().rooms_size(), 1);
+  const uint64_t room = places.place_map().rooms(0).id();
+  avs::v1::GetOctoMapResponse room_map;
+  ASSERT_TRUE(octomap("mapper", room, &room_map).ok());
+  EXPECT_EQ(room_map.room_id(), room);
+  EXPECT_EQ(room_map.occupied_cells(), o.occupied_cells());
+  EXPECT_EQ(octomap("mapper", 999999, &o).error_code(), grpc::StatusCode::NOT_FOUND);
+
+  // avsctl writes the files; bad paths and ids are errors with nonzero exits.
+  const std::string avsctl = BinPath("avsctl"), dir = MakeTempDir();
+  std::string out;
+  ASSERT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "grid", dir + "/box", "--robot", "mapper"}, &out),
+            0)
+      << out;
+  EXPECT_EQ(ReadFile(dir + "/box.pgm"), g.pgm());
+  EXPECT_THAT(ReadFile(dir + "/box.yaml"), HasSubstr("image: box.pgm\n"));
+  EXPECT_THAT(ReadFile(dir + "/box.yaml"), HasSubstr("resolution: 0.05"));
+  ASSERT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/all.bt", "--robot", "mapper"},
+                      &out),
+            0)
+      << out;
+  EXPECT_EQ(ReadFile(dir + "/all.bt").rfind("# Octomap OcTree binary file", 0), 0u);
+  ASSERT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/room.bt", "--robot", "mapper",
+                       "--room", std::to_string(room)},
+                      &out),
+            0)
+      << out;
+  EXPECT_EQ(ReadFile(dir + "/room.bt"), room_map.octomap_binary());
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/x.bt", "--robot", "mapper",
+                       "--room", "999999"},
+                      &out),
+            4);
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/x.bt", "--robot", "ghost"}, &out),
+            4);
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", "/nonexistent-dir/x.bt", "--robot",
+                       "mapper"},
+                      &out),
+            1);
+  EXPECT_THAT(out, HasSubstr("cannot write '/nonexistent-dir/x.bt'"));
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "grid", "/nonexistent-dir/m", "--robot", "mapper"},
+                      &out),
+            1);
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/x.bt"}, &out), 2);
+  EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/x.bt", "--robot", "mapper",
+                       "--room", "-3"},
+                      &out),
+            2);
+  std::filesystem::remove_all(dir);
+  EXPECT_TRUE(server.process().Running());
+  robot.context.TryCancel();
 }
 
 }  // namespace

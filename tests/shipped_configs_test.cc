@@ -11,6 +11,7 @@
 
 #include "offboard/app/server_config.h"
 #include "offboard/knowledge/knowledge.h"
+#include "offboard/place_properties/classifier.h"
 #include "onboard/app/robot_config.h"
 #include "tools/sim/world/world_file.h"
 
@@ -38,6 +39,15 @@ std::function<absl::Status(const std::string&)> LoaderFor(const std::string& pat
   }
   if (path.rfind("offboard/knowledge/training_floors/", 0) == 0) {  // annotated floor plans, world schema
     return [](const std::string& p) { return sim::LoadWorld(p).status(); };
+  }
+  if (path == "offboard/place_properties/models/place_classifiers.yaml") {
+    // The classifiers' index: loading it loads and checks the SVMs it names against the
+    // default knowledge's class names.
+    return [](const std::string& p) -> absl::Status {
+      absl::StatusOr<offboard::knowledge::Knowledge> k = offboard::knowledge::LoadKnowledge();
+      if (!k.ok()) return k.status();
+      return offboard::place_properties::LoadPlaceClassifiers(fs::path(p).parent_path().string(), *k).status();
+    };
   }
   if (path.rfind("firmware_config/", 0) == 0) {
     return [](const std::string& p) { return onboard::app::LoadRobotConfig(p).status(); };

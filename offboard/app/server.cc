@@ -10,6 +10,7 @@
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
+#include "offboard/world_model/map_export.h"
 
 namespace avs::offboard::app {
 namespace {
@@ -33,10 +34,11 @@ AvsServer::AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> kn
   sessions_.SetTelemetrySink(
       [this](const std::string& robot_id, const avs::v1::Telemetry& t) { OnTelemetry(robot_id, t); });
   search_service_.SetPlaceMapProvider([this](const std::string& robot_id) { return PlaceMapOf(robot_id); });
+  WireMapExports();
 }
 
 void AvsServer::OnTelemetry(const std::string& robot_id, const avs::v1::Telemetry& telemetry) {
-  if (!telemetry.has_odometry() && !telemetry.has_laser_scan()) return;
+  if (!telemetry.has_odometry() && !telemetry.has_laser_scan() && !telemetry.has_depth_points()) return;
   std::shared_ptr<RobotModel> robot;
   {
     std::lock_guard<std::mutex> lock(models_mu_);
@@ -80,6 +82,50 @@ absl::StatusOr<avs::v1::PlaceMap> AvsServer::PlaceMapOf(const std::string& robot
   if (robot == nullptr) return empty;
   std::lock_guard<std::mutex> lock(robot->mu);
   return robot->model ? robot->model->place_map() : empty;
+}
+
+// --- Map exports (GetOccupancyGrid, GetOctoMap) ---
+
+void AvsServer::WireMapExports() {
+  search_service_.SetOccupancyGridProvider(
+      [this](const std::string& robot_id, const std::string& image_name) {
+        return OccupancyGridOf(robot_id, image_name);
+      });
+  search_service_.SetOctoMapProvider(
+      [this](const std::string& robot_id, int64_t room_id) { return OctoMapOf(robot_id, room_id); });
+}
+
+std::shared_ptr<AvsServer::RobotModel> AvsServer::FindRobotModel(const std::string& robot_id) {
+  std::lock_guard<std::mutex> lock(models_mu_);
+  auto it = models_.find(robot_id);
+  return it == models_.end() ? nullptr : it->second;
+}
+
+absl::StatusOr<avs::v1::GetOccupancyGridResponse> AvsServer::OccupancyGridOf(const std::string& robot_id,
+                                                                             const std::string& image_name) {
+  std::shared_ptr<RobotModel> robot = FindRobotModel(robot_id);
+  if (robot == nullptr) return absl::FailedPreconditionError("no telemetry from this robot mapped yet");
+  avs::v1::GetOccupancyGridResponse response;
+  {
+    std::lock_guard<std::mutex> lock(robot->mu);
+    if (!robot->model) return absl::FailedPreconditionError("no telemetry from this robot mapped yet");
+    absl::StatusOr<avs::v1::OccupancyGrid> grid = robot->model->ExportOccupancyGrid();
+    if (!grid.ok()) return grid.status();
+    *response.mutable_grid() = std::move(*grid);
+  }
+  absl::StatusOr<world_model::MapServerFiles> files = world_model::ToMapServerFiles(response.grid(), image_name);
+  if (!files.ok()) return files.status();
+  response.set_pgm(std::move(files->pgm));
+  response.set_yaml(std::move(files->yaml));
+  return response;
+}
+
+absl::StatusOr<avs::v1::GetOctoMapResponse> AvsServer::OctoMapOf(const std::string& robot_id, int64_t room_id) {
+  std::shared_ptr<RobotModel> robot = FindRobotModel(robot_id);
+  if (robot == nullptr) return absl::FailedPreconditionError("no telemetry from this robot mapped yet");
+  std::lock_guard<std::mutex> lock(robot->mu);
+  if (!robot->model) return absl::FailedPreconditionError("no telemetry from this robot mapped yet");
+  return robot->model->ExportOctoMap(room_id);
 }
 
 AvsServer::~AvsServer() { Shutdown(); }

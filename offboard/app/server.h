@@ -51,6 +51,14 @@ class AvsServer {
     std::optional<world_model::WorldModel> model;
   };
 
+  // Map exports (SearchService.GetOccupancyGrid / GetOctoMap) from the robots'
+  // world models; FailedPrecondition for a robot whose telemetry made no model yet.
+  void WireMapExports();
+  std::shared_ptr<RobotModel> FindRobotModel(const std::string& robot_id);
+  absl::StatusOr<avs::v1::GetOccupancyGridResponse> OccupancyGridOf(const std::string& robot_id,
+                                                                    const std::string& image_name);
+  absl::StatusOr<avs::v1::GetOctoMapResponse> OctoMapOf(const std::string& robot_id, int64_t room_id);
+
   const ServerConfig config_;
   const std::optional<knowledge::Knowledge> knowledge_;
   std::mutex models_mu_;

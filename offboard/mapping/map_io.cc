@@ -32,15 +32,15 @@ struct MapYaml {
   Mode mode = Mode::kTrinary;
 };
 
-absl::Status WriteFile(const std::string& path, const std::string& bytes) {
+}  // namespace
+
+absl::Status WriteFileBytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
   if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write file"));
   return absl::OkStatus();
 }
-
-}  // namespace
 
 std::string EncodePgm(const PgmImage& image) {
   std::string out = absl::StrFormat("P5\n%d %d\n%d\n", image.width, image.height, image.max_value);
@@ -138,8 +138,8 @@ absl::Status SaveMapServerFiles(const OccupancyGrid& grid, const std::string& ya
       "image: %s\nmode: trinary\nresolution: %.17g\norigin: [%.17g, %.17g, 0.0]\nnegate: 0\n"
       "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
       pgm.filename().string(), grid.resolution_m(), corner.x, corner.y);
-  AVS_RETURN_IF_ERROR(WriteFile(pgm.string(), EncodePgm(image)));
-  return WriteFile(yaml_path, text);
+  AVS_RETURN_IF_ERROR(WriteFileBytes(pgm.string(), EncodePgm(image)));
+  return WriteFileBytes(yaml_path, text);
 }
 
 absl::StatusOr<OccupancyGrid> LoadMapServerFiles(const std::string& yaml_path, const GridOptions& options) {

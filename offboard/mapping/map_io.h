@@ -46,4 +46,7 @@ absl::Status SaveMapServerFiles(const OccupancyGrid& grid, const std::string& ya
 // resolution comes from the file).
 absl::StatusOr<OccupancyGrid> LoadMapServerFiles(const std::string& yaml_path, const GridOptions& options);
 
+// Writes `bytes` to `path` (truncating); Internal naming the path if it cannot.
+absl::Status WriteFileBytes(const std::string& path, const std::string& bytes);
+
 }  // namespace avs::offboard::mapping

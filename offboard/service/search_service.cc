@@ -1,6 +1,7 @@
 #include "offboard/service/search_service.h"
 
 #include <chrono>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "offboard/service/auth.h"
@@ -20,6 +21,18 @@ bool ValidLabel(const std::string& label) {
 
 grpc::Status Invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
+}
+
+// A file name for the map_server YAML's image entry: no directories, nothing YAML would parse.
+bool ValidImageName(const std::string& name) {
+  if (name.empty() || name.size() > 255 || name == "." || name == "..") return false;
+  for (char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+          c == '-')) {
+      return false;
+    }
+  }
+  return true;
 }
 
 #define AVS_CHECK_AUTH(context)                                                    \
@@ -159,6 +172,45 @@ grpc::Status SearchServiceImpl::SendCommand(grpc::ServerContext* context, const 
       sessions_->SendCommand(request->robot_id(), command, std::chrono::steady_clock::now() + wait);
   if (!ack.ok()) return ToGrpc(ack.status());
   *response->mutable_ack() = *ack;
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::CheckKnownRobot(const std::string& robot_id) const {
+  if (robot_id.empty()) return Invalid("robot_id is required");
+  if (!sessions_->GetRobot(robot_id).ok()) {
+    return grpc::Status(grpc::StatusCode::NOT_FOUND, absl::StrCat("unknown robot '", robot_id, "'"));
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::GetOccupancyGrid(grpc::ServerContext* context,
+                                                 const avs::v1::GetOccupancyGridRequest* request,
+                                                 avs::v1::GetOccupancyGridResponse* response) {
+  AVS_CHECK_AUTH(context);
+  const std::string image_name = request->image_name().empty() ? "map.pgm" : request->image_name();
+  if (!ValidImageName(image_name)) {
+    return Invalid("image_name must be a file name of 1-255 characters of [A-Za-z0-9._-], e.g. floor.pgm");
+  }
+  if (grpc::Status known = CheckKnownRobot(request->robot_id()); !known.ok()) return known;
+  if (!occupancy_grids_) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "this server keeps no maps");
+  absl::StatusOr<avs::v1::GetOccupancyGridResponse> grid = occupancy_grids_(request->robot_id(), image_name);
+  if (!grid.ok()) return ToGrpc(grid.status());
+  *response = std::move(*grid);
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::GetOctoMap(grpc::ServerContext* context, const avs::v1::GetOctoMapRequest* request,
+                                           avs::v1::GetOctoMapResponse* response) {
+  AVS_CHECK_AUTH(context);
+  if (request->room_id() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
+    return Invalid("room_id must be at most 2^63 - 1 (0: the whole map)");
+  }
+  if (grpc::Status known = CheckKnownRobot(request->robot_id()); !known.ok()) return known;
+  if (!octomaps_) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "this server keeps no maps");
+  absl::StatusOr<avs::v1::GetOctoMapResponse> map =
+      octomaps_(request->robot_id(), static_cast<int64_t>(request->room_id()));
+  if (!map.ok()) return ToGrpc(map.status());
+  *response = std::move(*map);
   return grpc::Status::OK;
 }
 

@@ -22,6 +22,14 @@ struct SearchServiceOptions {
 
 // Returns the robot's place map (mapping lives elsewhere); NOT_FOUND if unknown.
 using PlaceMapProvider = std::function<absl::StatusOr<avs::v1::PlaceMap>(const std::string& robot_id)>;
+// Map exports (GetOccupancyGrid, GetOctoMap), called for a known robot with a
+// validated request: the robot's grid with its map_server files naming the image
+// `image_name`; the OctoMap of `room_id` (0: the whole map). Their errors become
+// the call's status: NotFound (unknown room), FailedPrecondition (no data yet).
+using OccupancyGridProvider = std::function<absl::StatusOr<avs::v1::GetOccupancyGridResponse>(
+    const std::string& robot_id, const std::string& image_name)>;
+using OctoMapProvider =
+    std::function<absl::StatusOr<avs::v1::GetOctoMapResponse>(const std::string& robot_id, int64_t room_id)>;
 
 // Starts the search's executive once the search exists (RUNNING); an error ends the
 // search as FAILED and is the StartSearch call's status.
@@ -32,6 +40,8 @@ class SearchServiceImpl final : public avs::v1::SearchService::Service {
   SearchServiceImpl(SessionRegistry* sessions, SearchRegistry* searches, SearchServiceOptions options);
 
   void SetPlaceMapProvider(PlaceMapProvider provider) { place_maps_ = std::move(provider); }
+  void SetOccupancyGridProvider(OccupancyGridProvider provider) { occupancy_grids_ = std::move(provider); }
+  void SetOctoMapProvider(OctoMapProvider provider) { octomaps_ = std::move(provider); }
   void SetSearchStarter(SearchStarter starter) { starter_ = std::move(starter); }
 
   grpc::Status StartSearch(grpc::ServerContext* context, const avs::v1::StartSearchRequest* request,
@@ -48,12 +58,21 @@ class SearchServiceImpl final : public avs::v1::SearchService::Service {
                           avs::v1::ListRobotsResponse* response) override;
   grpc::Status SendCommand(grpc::ServerContext* context, const avs::v1::SendCommandRequest* request,
                            avs::v1::SendCommandResponse* response) override;
+  grpc::Status GetOccupancyGrid(grpc::ServerContext* context, const avs::v1::GetOccupancyGridRequest* request,
+                                avs::v1::GetOccupancyGridResponse* response) override;
+  grpc::Status GetOctoMap(grpc::ServerContext* context, const avs::v1::GetOctoMapRequest* request,
+                          avs::v1::GetOctoMapResponse* response) override;
 
  private:
+  // INVALID_ARGUMENT for an empty id, NOT_FOUND for a robot without a session.
+  grpc::Status CheckKnownRobot(const std::string& robot_id) const;
+
   SessionRegistry* const sessions_;
   SearchRegistry* const searches_;
   const SearchServiceOptions options_;
   PlaceMapProvider place_maps_;
+  OccupancyGridProvider occupancy_grids_;
+  OctoMapProvider octomaps_;
   SearchStarter starter_;
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "offboard/world_model/map_export.h"
 #include "onboard/common/proto_checks.h"
 #include "onboard/common/status_macros.h"
 
@@ -29,18 +30,28 @@ avs::v1::Pose2D ToProto(mapping::Vec2 p, double yaw = 0) {
 }  // namespace
 
 WorldModel::WorldModel(const WorldModelOptions& options, mapping::Mapper mapper, place_map::PlaceMap places,
-                       semantics::ChainGraphModel semantics)
-    : options_(options), mapper_(std::move(mapper)), places_(std::move(places)), semantics_(std::move(semantics)) {}
+                       semantics::ChainGraphModel semantics, DepthMap depth)
+    : options_(options),
+      mapper_(std::move(mapper)),
+      places_(std::move(places)),
+      semantics_(std::move(semantics)),
+      depth_(std::move(depth)) {}
 
 absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, knowledge::Knowledge knowledge) {
   if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
       !(options.correction_min_change_m >= 0)) {
     return absl::InvalidArgumentError("world model options: periods must be > 0 and the minimum change >= 0");
   }
+  if (!std::isfinite(options.room_z_min_m) || !std::isfinite(options.room_z_max_m) ||
+      options.room_z_max_m <= options.room_z_min_m) {
+    return absl::InvalidArgumentError("world model options: need finite room_z_min_m < room_z_max_m");
+  }
+  AVS_RETURN_IF_ERROR(ValidateRoomRegionOptions(options.room_regions));
+  AVS_ASSIGN_OR_RETURN(DepthMap depth, DepthMap::Create(options.depth));
   AVS_ASSIGN_OR_RETURN(mapping::Mapper mapper, mapping::Mapper::Create(options.mapper));
   AVS_ASSIGN_OR_RETURN(place_map::PlaceMap places, place_map::PlaceMap::Create(options.place_map));
   AVS_ASSIGN_OR_RETURN(semantics::ChainGraphModel model, semantics::ChainGraphModel::Create(std::move(knowledge)));
-  return WorldModel(options, std::move(mapper), std::move(places), std::move(model));
+  return WorldModel(options, std::move(mapper), std::move(places), std::move(model), std::move(depth));
 }
 
 absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v1::Telemetry& telemetry) {
@@ -59,6 +70,14 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
     ++stats_.odometry;
     return std::optional<avs::v1::Transform2D>();
   }
+  if (telemetry.has_depth_points()) {
+    absl::StatusOr<DepthFrameOutcome> outcome =
+        depth_.Add(telemetry.depth_points(), mapper_.map_to_odom().X_map_odom);
+    if (!outcome.ok()) return reject(outcome.status());
+    ++stats_.depth_frames;
+    if (*outcome == DepthFrameOutcome::kIntegrated) ++stats_.depth_frames_integrated;
+    return std::optional<avs::v1::Transform2D>();
+  }
   if (!telemetry.has_laser_scan()) return std::optional<avs::v1::Transform2D>();  // not for the map
   const auto& l = telemetry.laser_scan();
   mapping::LaserScanSample scan;
@@ -73,6 +92,7 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
   absl::StatusOr<mapping::ScanUpdate> update = mapper_.AddScan(scan);
   if (!update.ok()) return reject(update.status());
   ++stats_.scans;
+  last_scan_s_ = scan.stamp_s;
   if (update->match.outcome == mapping::MatchOutcome::kMatched) ++stats_.scans_matched;
   if (scan.stamp_s - last_refresh_s_ >= options_.place_map_period_s) {
     if (absl::Status s = Refresh(scan.stamp_s); !s.ok()) stats_.last_error = std::string(s.message());
@@ -105,6 +125,15 @@ absl::Status WorldModel::Refresh(double stamp_s) {
       mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
   AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
   ++stats_.place_map_updates;
+  // The rooms' extents with the place map, so both describe the same rooms.
+  absl::StatusOr<RoomRegions> regions = RoomRegions::Compute(mapper_.grid(), places_, options_.room_regions);
+  if (regions.ok()) {
+    regions_ = std::move(*regions);
+    ++regions_revision_;
+    std::erase_if(room_trees_, [&](const auto& entry) { return regions_.Find(entry.first) == nullptr; });
+  } else {
+    stats_.last_error = std::string(regions.status().message());
+  }
   // The semantic model over the place map (no classifier evidence or detections yet: rooms
   // are categorised by their connectivity and the priors).
   semantics::PlaceMapDescription description;
@@ -193,6 +222,61 @@ void WorldModel::Snapshot(double stamp_s) {
     }
   }
   snapshot_ = std::move(m);
+}
+
+const octomap::OcTree* WorldModel::RoomOcTree(int64_t room_id) const {
+  if (regions_.Find(room_id) == nullptr) return nullptr;
+  CachedRoomTree& cached = room_trees_[room_id];
+  if (cached.depth_revision != depth_.revision() || cached.regions_revision != regions_revision_) {
+    cached.tree = depth_.CropRoom(regions_, room_id, options_.room_z_min_m, options_.room_z_max_m);
+    cached.depth_revision = depth_.revision();
+    cached.regions_revision = regions_revision_;
+  }
+  return cached.tree.get();
+}
+
+absl::StatusOr<views::RoomBounds> WorldModel::RoomBoundsOf(int64_t room_id) const {
+  const RoomRegion* region = regions_.Find(room_id);
+  if (region == nullptr) return absl::NotFoundError(absl::StrCat("no room ", room_id, " in the place map"));
+  if (region->outline.size() < 3) {
+    return absl::FailedPreconditionError(absl::StrCat("room ", room_id, " has no mapped free space yet"));
+  }
+  views::RoomBounds bounds;
+  bounds.polygon.reserve(region->outline.size());
+  for (const mapping::Vec2& v : region->outline) bounds.polygon.push_back({v.x, v.y});
+  bounds.z_min_m = options_.room_z_min_m;
+  bounds.z_max_m = options_.room_z_max_m;
+  return bounds;
+}
+
+absl::StatusOr<avs::v1::OccupancyGrid> WorldModel::ExportOccupancyGrid() const {
+  if (!last_scan_s_) return absl::FailedPreconditionError("no laser scan mapped yet");
+  return OccupancyGridToProto(mapper_.grid(), Stamp(*last_scan_s_));
+}
+
+absl::StatusOr<avs::v1::GetOctoMapResponse> WorldModel::ExportOctoMap(int64_t room_id) const {
+  const octomap::OcTree* tree = nullptr;
+  if (room_id == 0) {
+    tree = depth_.tree();
+    if (tree == nullptr) return absl::FailedPreconditionError("no depth data yet");
+  } else {
+    if (regions_.Find(room_id) == nullptr) {
+      return absl::NotFoundError(absl::StrCat("no room ", room_id, " in the place map"));
+    }
+    tree = RoomOcTree(room_id);
+    if (tree == nullptr) return absl::FailedPreconditionError(absl::StrCat("no depth data in room ", room_id, " yet"));
+  }
+  avs::v1::GetOctoMapResponse out;
+  *out.mutable_header()->mutable_stamp() = Stamp(depth_.last_stamp_s().value_or(0.0));
+  out.mutable_header()->set_frame_id("map");
+  out.set_room_id(static_cast<uint64_t>(room_id));
+  out.set_resolution_m(tree->getResolution());
+  AVS_ASSIGN_OR_RETURN(std::string binary, OcTreeToBinary(*tree));
+  out.set_octomap_binary(std::move(binary));
+  const OcTreeCellCounts counts = CountOcTreeCells(*tree);
+  out.set_occupied_cells(counts.occupied);
+  out.set_free_cells(counts.free);
+  return out;
 }
 
 }  // namespace avs::offboard::world_model

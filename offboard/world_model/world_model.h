@@ -6,23 +6,39 @@
 // avs.v1.PlaceMap for SearchService.GetPlaceMap and the corrections to send
 // the robot as map→odom (REP-105).
 //
+// Depth points go into a 3-D OcTree of the whole floor (depth_map.h: one global
+// tree, rooms cropped from it on demand, so rooms may merge and split freely);
+// each room's extent on the grid comes from the place map and the occupancy grid
+// (room_regions.h: the free space its places reach without crossing a door, plus
+// the surfaces around it), refreshed with the place map. RoomOcTree and
+// RoomBoundsOf give CALCULATEVIEWS (offboard/views, paper §VI-D, §VII-A) a
+// room's 3-D grid and its bounds; ExportOccupancyGrid and ExportOctoMap feed
+// SearchService.GetOccupancyGrid / GetOctoMap (map_export.h).
+//
 // Pure: no gRPC, no threads, no wall clock; time is the robot's telemetry
 // stamps. Malformed or out-of-order telemetry is rejected with a Status and
 // counted; nothing in the model changes then.
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
 #include "avs/v1/map.pb.h"
+#include "avs/v1/search.pb.h"
 #include "avs/v1/telemetry.pb.h"
+#include "octomap/OcTree.h"
 #include "offboard/knowledge/knowledge.h"
 #include "offboard/mapping/costmap.h"
 #include "offboard/mapping/mapper.h"
 #include "offboard/place_map/place_map.h"
 #include "offboard/semantics/chain_graph_model.h"
+#include "offboard/views/view_geometry.h"
+#include "offboard/world_model/depth_map.h"
+#include "offboard/world_model/room_regions.h"
 
 namespace avs::offboard::world_model {
 
@@ -36,6 +52,13 @@ struct WorldModelOptions {
   double correction_min_change_m = 0.02;
   // ... and at most this often.
   double correction_period_s = 0.2;
+  // The 3-D map from depth points, and the rooms' extents on the grid.
+  DepthMapOptions depth;
+  RoomRegionOptions room_regions;
+  // Heights of a room's cells (RoomBoundsOf, RoomOcTree): the floor's voxel layer
+  // up to above the tallest furniture.
+  double room_z_min_m = -0.1;
+  double room_z_max_m = 2.6;
 };
 
 struct WorldModelStats {
@@ -44,6 +67,8 @@ struct WorldModelStats {
   uint64_t scans_matched = 0;
   uint64_t rejected = 0;  // malformed, non-finite or out-of-order
   uint64_t place_map_updates = 0;
+  uint64_t depth_frames = 0;             // accepted (see depth_map().stats() for more)
+  uint64_t depth_frames_integrated = 0;  // passed the motion filter
   std::string last_error;
 };
 
@@ -53,7 +78,9 @@ class WorldModel {
 
   // Takes one telemetry message. Returns a correction to send to the robot when
   // one is due. Errors (the message is ignored and counted): InvalidArgument for
-  // malformed data, OutOfRange for stamps out of order.
+  // malformed data, OutOfRange for stamps out of order. DepthPoints are
+  // validated and integrated as depth_map.h says, placed with the mapper's
+  // current map→odom; they never yield a correction.
   absl::StatusOr<std::optional<avs::v1::Transform2D>> Add(const avs::v1::Telemetry& telemetry);
 
   // The place map with its beliefs, as of the last refresh.
@@ -62,10 +89,36 @@ class WorldModel {
   const place_map::PlaceMap& places() const { return places_; }
   const semantics::ChainGraphModel& semantics() const { return semantics_; }
   const WorldModelStats& stats() const { return stats_; }
+  const DepthMap& depth_map() const { return depth_; }
+  // The whole 3-D map (every room and what no room holds yet); nullptr before
+  // the first depth frame.
+  const octomap::OcTree* octree() const { return depth_.tree(); }
+  // The rooms' extents as of the last place-map refresh (same rooms as place_map()).
+  const RoomRegions& room_regions() const { return regions_; }
+
+  // Room `room_id`'s 3-D grid: the map's cells in its region and between
+  // room_z_min_m and room_z_max_m (DepthMap::CropRoom). nullptr for an unknown
+  // room or one with no mapped cell yet. Built on the first call after the map or
+  // the rooms changed and cached: the pointer stays valid until the next Add() or
+  // the next RoomOcTree() call for the same room after a change. Not thread-safe
+  // (it fills the cache), like the rest of the class.
+  const octomap::OcTree* RoomOcTree(int64_t room_id) const;
+  // The room's bounds for view planning: its region's outline (room_regions.h;
+  // a simple polygon, exact at grid resolution) between room_z_min_m and
+  // room_z_max_m. NotFound for a room the place map does not have;
+  // FailedPrecondition if its region is empty (no free space reached yet).
+  absl::StatusOr<views::RoomBounds> RoomBoundsOf(int64_t room_id) const;
+
+  // Exports (map_export.h). The grid cropped to its observed cells, stamped with
+  // the newest scan; FailedPrecondition before any scan was mapped.
+  absl::StatusOr<avs::v1::OccupancyGrid> ExportOccupancyGrid() const;
+  // room_id 0: the whole map; else the room's tree. NotFound for an unknown room;
+  // FailedPrecondition when there is no depth data (in the room) yet.
+  absl::StatusOr<avs::v1::GetOctoMapResponse> ExportOctoMap(int64_t room_id) const;
 
  private:
   WorldModel(const WorldModelOptions& options, mapping::Mapper mapper, place_map::PlaceMap places,
-             semantics::ChainGraphModel semantics);
+             semantics::ChainGraphModel semantics, DepthMap depth);
   absl::Status Refresh(double stamp_s);
   void Snapshot(double stamp_s);
 
@@ -80,6 +133,17 @@ class WorldModel {
   mapping::Pose2 last_sent_;
   bool sent_any_ = false;
   WorldModelStats stats_;
+  std::optional<double> last_scan_s_;
+  DepthMap depth_;
+  RoomRegions regions_;
+  uint64_t regions_revision_ = 0;
+  // RoomOcTree's cache: a room's crop and the map and region revisions it is of.
+  struct CachedRoomTree {
+    std::unique_ptr<octomap::OcTree> tree;
+    uint64_t depth_revision = 0;
+    uint64_t regions_revision = 0;
+  };
+  mutable std::map<int64_t, CachedRoomTree> room_trees_;
 };
 
 }  // namespace avs::offboard::world_model

@@ -3,36 +3,33 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <tuple>
 
-#include "onboard/app/robot_config.h"
-#include "onboard/app/sim_hardware.h"
-#include "tools/sim/engine/sim_robot.h"
-#include "tools/sim/world/world_file.h"
+#include "offboard/views/target_distribution.h"
+#include "offboard/views/view_planner.h"
+#include "offboard/world_model/map_export.h"
+#include "offboard/world_model/sim_telemetry.h"
 
 namespace avs::offboard::world_model {
 namespace {
 
-google::protobuf::Timestamp Stamp(double s) {
-  google::protobuf::Timestamp t;
-  t.set_seconds(static_cast<int64_t>(std::floor(s)));
-  t.set_nanos(static_cast<int32_t>((s - std::floor(s)) * 1e9));
-  return t;
-}
+using testing::SimDrive;
+using testing::SimDriveOptions;
+using testing::Stamp;
 
 // The simulated robot (odometry noise on) drives corridor → kitchen in
 // three_rooms; its telemetry, as avs-onboard would send it, feeds the model.
 class WorldModelTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    auto world = sim::LoadWorld("tools/sim/worlds/three_rooms.yaml");
-    auto config = onboard::app::LoadRobotConfig("firmware_config/robot.yaml");
-    ASSERT_TRUE(world.ok() && config.ok());
-    world_ = std::make_unique<sim::World>(std::move(*world));
-    sim::SimRobotOptions o = onboard::app::SimRobotOptionsFromConfig(*config, *world_);
-    o.laser.rate_hz = 10;
-    auto robot = sim::SimRobot::Create(world_.get(), o, nullptr);
-    ASSERT_TRUE(robot.ok());
-    robot_ = std::move(*robot);
+  void SetUp() override { Start(/*cameras=*/false); }
+
+  void Start(bool cameras) {
+    SimDriveOptions o;
+    o.cameras = cameras;
+    auto drive = SimDrive::Create(o);
+    ASSERT_TRUE(drive.ok()) << drive.status();
+    drive_ = std::move(*drive);
     auto knowledge = knowledge::LoadKnowledge();
     ASSERT_TRUE(knowledge.ok()) << knowledge.status();
     auto model = WorldModel::Create({}, std::move(*knowledge));
@@ -40,51 +37,18 @@ class WorldModelTest : public ::testing::Test {
     model_ = std::make_unique<WorldModel>(std::move(*model));
   }
 
-  // Drives to `goal` (map frame, ground truth steering) at 0.4 m/s.
+  // Drives to `goal` (world frame, ground truth steering) at 0.4 m/s.
   void DriveTo(double gx, double gy) {
-    const double r = robot_->body().options().wheel_radius_m, b = robot_->body().options().track_width_m;
-    for (int i = 0; i < 6000; ++i) {
-      const sim::Pose2& p = robot_->X_map_base();
-      const double dx = gx - p.p.x, dy = gy - p.p.y;
-      if (std::hypot(dx, dy) < 0.1) return;
-      const double err = std::remainder(std::atan2(dy, dx) - p.yaw_rad, 2 * M_PI);
-      const double v = std::abs(err) > 0.3 ? 0.0 : 0.4, w = std::clamp(2.0 * err, -1.0, 1.0);
-      t_ += 0.01;
-      robot_->StepTo(t_, (v - w * b / 2) / r, (v + w * b / 2) / r);
-      if (i % 5 == 0) Odometry();
-      if (robot_->scan_ready()) Scan(robot_->TakeScan());
-    }
+    drive_->DriveTo(gx, gy, [&](const avs::v1::Telemetry& t) {
+      auto result = model_->Add(t);
+      ASSERT_TRUE(result.ok()) << result.status();
+      if (result->has_value()) ++corrections_;
+    });
   }
-  void Odometry() {
-    avs::v1::Telemetry t;
-    *t.mutable_odometry()->mutable_header()->mutable_stamp() = Stamp(t0_ + t_);
-    const sim::Pose2& o = robot_->body().X_odom_base();
-    t.mutable_odometry()->mutable_pose()->set_x(o.p.x);
-    t.mutable_odometry()->mutable_pose()->set_y(o.p.y);
-    t.mutable_odometry()->mutable_pose()->set_yaw(o.yaw_rad);
-    ASSERT_TRUE(model_->Add(t).ok());
-  }
-  void Scan(const sim::LaserScan& s) {
-    avs::v1::Telemetry t;
-    auto* l = t.mutable_laser_scan();
-    *l->mutable_header()->mutable_stamp() = Stamp(t0_ + s.stamp_s);
-    l->mutable_sensor_pose()->set_x(s.mount.X_base_laser.p.x);
-    l->mutable_sensor_pose()->set_y(s.mount.X_base_laser.p.y);
-    l->set_angle_min(static_cast<float>(s.angle_min_rad));
-    l->set_angle_increment(static_cast<float>(s.angle_increment_rad));
-    l->set_angle_max(static_cast<float>(s.AngleRad(s.ranges_m.size() - 1)));
-    l->set_range_min(static_cast<float>(s.range_min_m));
-    l->set_range_max(static_cast<float>(s.range_max_m));
-    for (float r : s.ranges_m) l->add_ranges(r);
-    auto result = model_->Add(t);
-    ASSERT_TRUE(result.ok()) << result.status();
-    if (result->has_value()) ++corrections_;
-  }
+  double Now() const { return drive_->stamp_s(); }
 
-  std::unique_ptr<sim::World> world_;
-  std::unique_ptr<sim::SimRobot> robot_;
+  std::unique_ptr<SimDrive> drive_;
   std::unique_ptr<WorldModel> model_;
-  double t_ = 0, t0_ = 1.7e9;
   int corrections_ = 0;
 };
 
@@ -125,13 +89,219 @@ TEST_F(WorldModelTest, MalformedAndOutOfOrderTelemetryIsRejectedAndCounted) {
   nan.mutable_odometry()->mutable_pose()->set_x(std::nan(""));
   EXPECT_FALSE(model_->Add(nan).ok());
   avs::v1::Telemetry old;
-  *old.mutable_odometry()->mutable_header()->mutable_stamp() = Stamp(t0_ + 0.5);  // before the last
+  *old.mutable_odometry()->mutable_header()->mutable_stamp() = Stamp(1.7e9 + 0.5);  // before the last
   EXPECT_FALSE(model_->Add(old).ok());
   avs::v1::Telemetry empty_scan;
-  *empty_scan.mutable_laser_scan()->mutable_header()->mutable_stamp() = Stamp(t0_ + t_ + 1);
+  *empty_scan.mutable_laser_scan()->mutable_header()->mutable_stamp() = Stamp(Now() + 1);
   EXPECT_FALSE(model_->Add(empty_scan).ok());
   EXPECT_EQ(model_->stats().rejected, 3u);
   EXPECT_EQ(model_->stats().scans, scans);
+}
+
+// World (three_rooms) to map frame: the map is the odom frame at the start pose (1, 5, 0).
+mapping::Vec2 ToMap(double wx, double wy) { return {wx - 1.0, wy - 5.0}; }
+
+int64_t RoomOfPlaceNear(const WorldModel& model, double wx, double wy) {
+  const mapping::Vec2 p = ToMap(wx, wy);
+  const place_map::Place* best = nullptr;
+  for (const place_map::Place& place : model.places().places()) {
+    if (best == nullptr || mapping::Norm(place.position - p) < mapping::Norm(best->position - p)) best = &place;
+  }
+  return best == nullptr ? -1 : best->room_id;
+}
+
+using Points = std::vector<std::pair<double, double>>;
+using KeySet = std::set<std::tuple<int, int, int>>;
+KeySet OccupiedKeys(const octomap::OcTree& tree) {
+  octomap::OcTree expanded(tree);
+  expanded.expand();
+  KeySet out;
+  for (auto it = expanded.begin_leafs(), end = expanded.end_leafs(); it != end; ++it) {
+    if (expanded.isNodeOccupied(*it)) out.insert({it.getKey()[0], it.getKey()[1], it.getKey()[2]});
+  }
+  return out;
+}
+
+// Occupied cells of `tree` whose centres lie in the world-frame box.
+int OccupiedIn(const octomap::OcTree& tree, double wx0, double wy0, double wx1, double wy1, double z0, double z1) {
+  int n = 0;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const mapping::Vec2 lo = ToMap(wx0, wy0), hi = ToMap(wx1, wy1);
+    if (it.getX() >= lo.x && it.getX() <= hi.x && it.getY() >= lo.y && it.getY() <= hi.y && it.getZ() >= z0 &&
+        it.getZ() <= z1) {
+      ++n;
+    }
+  }
+  return n;
+}
+
+class WorldModelDepthTest : public WorldModelTest {
+ protected:
+  void SetUp() override { Start(/*cameras=*/true); }
+};
+
+TEST_F(WorldModelDepthTest, DepthPointsBecomeRoomOcTreesInsideRoomBounds) {
+  DriveTo(7.5, 5.0);
+  DriveTo(7.5, 2.8);
+  DriveTo(8.2, 1.5);
+  const WorldModelStats& stats = model_->stats();
+  EXPECT_GE(stats.depth_frames, 150u);
+  EXPECT_GT(stats.depth_frames_integrated, 50u);
+  EXPECT_LT(stats.depth_frames_integrated, stats.depth_frames) << "the motion filter skips frames while turning slowly";
+  EXPECT_EQ(stats.rejected, 0u);
+  ASSERT_NE(model_->octree(), nullptr);
+
+  const int64_t kitchen = RoomOfPlaceNear(*model_, 8.2, 1.5), corridor = RoomOfPlaceNear(*model_, 3.0, 5.0);
+  ASSERT_NE(kitchen, corridor);
+  // Room bounds: the kitchen's contain its interior and the counter top, not the corridor.
+  auto kitchen_bounds = model_->RoomBoundsOf(kitchen);
+  auto corridor_bounds = model_->RoomBoundsOf(corridor);
+  ASSERT_TRUE(kitchen_bounds.ok()) << kitchen_bounds.status();
+  ASSERT_TRUE(corridor_bounds.ok()) << corridor_bounds.status();
+  ASSERT_TRUE(views::ValidateRoomBounds(*kitchen_bounds).ok());
+  for (const auto& [wx, wy] : Points{{8.0, 2.0}, {6.5, 1.2}, {8.5, 3.5}, {7.0, 3.6}, {7.0, 0.3}, {8.5, 0.8}}) {
+    const mapping::Vec2 p = ToMap(wx, wy);
+    EXPECT_TRUE(kitchen_bounds->ContainsXY(p.x, p.y)) << wx << ", " << wy;
+    EXPECT_FALSE(corridor_bounds->ContainsXY(p.x, p.y)) << wx << ", " << wy;
+  }
+  for (const auto& [wx, wy] : Points{{3.0, 5.0}, {7.5, 5.0}, {7.5, 4.5}, {10.0, 5.2}, {1.5, 4.6}}) {
+    const mapping::Vec2 p = ToMap(wx, wy);
+    EXPECT_FALSE(kitchen_bounds->ContainsXY(p.x, p.y)) << wx << ", " << wy;
+    EXPECT_TRUE(corridor_bounds->ContainsXY(p.x, p.y)) << wx << ", " << wy;
+  }
+  EXPECT_EQ(model_->RoomBoundsOf(9999).status().code(), absl::StatusCode::kNotFound);
+
+  // Room trees: the kitchen's holds the counter top (0.9 m, x 4.5-7.5, y 0-0.6) and the
+  // table top (0.75 m, x 5.4-6.6, y 2.1-2.9), nothing of the corridor; the corridor's holds
+  // its walls and nothing of the kitchen.
+  const octomap::OcTree* kitchen_tree = model_->RoomOcTree(kitchen);
+  const octomap::OcTree* corridor_tree = model_->RoomOcTree(corridor);
+  ASSERT_NE(kitchen_tree, nullptr);
+  ASSERT_NE(corridor_tree, nullptr);
+  EXPECT_EQ(model_->RoomOcTree(kitchen), kitchen_tree) << "cached while nothing changes";
+  EXPECT_EQ(model_->RoomOcTree(9999), nullptr);
+  EXPECT_GT(OccupiedIn(*kitchen_tree, 6.4, -0.1, 7.6, 0.7, 0.75, 1.05), 40) << "counter top";
+  EXPECT_GT(OccupiedIn(*kitchen_tree, 5.3, 2.0, 6.7, 3.0, 0.6, 0.9), 5) << "table top";
+  EXPECT_EQ(OccupiedIn(*kitchen_tree, 0, 4.3, 12, 6.5, -1, 3), 0) << "no corridor cell in the kitchen";
+  EXPECT_EQ(OccupiedIn(*corridor_tree, 4.1, 0, 8.9, 3.7, -1, 3), 0) << "no kitchen cell in the corridor";
+  EXPECT_GT(OccupiedIn(*corridor_tree, 0, 3.8, 12, 6.3, 0.2, 2.0), 500) << "corridor walls";
+  // Every cell of a room tree lies in the room's bounds and height range, and the whole
+  // map holds both rooms' cells.
+  for (auto it = kitchen_tree->begin_leafs(), end = kitchen_tree->end_leafs(); it != end; ++it) {
+    ASSERT_TRUE(kitchen_bounds->ContainsXY(it.getX(), it.getY()) ||
+                model_->room_regions().Contains(kitchen, {it.getX(), it.getY()}));
+    ASSERT_GE(it.getZ(), kitchen_bounds->z_min_m - 1e-6);
+    ASSERT_LE(it.getZ(), kitchen_bounds->z_max_m + 1e-6);
+  }
+  const KeySet kitchen_cells = OccupiedKeys(*kitchen_tree), all_cells = OccupiedKeys(*model_->octree());
+  for (const auto& key : kitchen_cells) ASSERT_TRUE(all_cells.count(key)) << "a room's cells are the map's";
+
+  // The room's grid and bounds are what CALCULATEVIEWS needs (offboard/views, paper §VI-D):
+  // the object's probability lies mostly on the kitchen's furniture tops.
+  auto distribution = views::SpreadObjectProbability(*kitchen_tree, *kitchen_bounds, 0.6);
+  ASSERT_TRUE(distribution.ok()) << distribution.status();
+  EXPECT_GT(distribution->WeightOf(views::TargetKind::kSupport), 0.8);
+  const mapping::OccupancyGrid& grid = model_->mapper().grid();
+  auto plan = views::PlanViews(
+      *kitchen_tree, *distribution, *kitchen_bounds, {ToMap(8.2, 1.5).x, ToMap(8.2, 1.5).y, 0.0},
+      [&](double x, double y) { return grid.State(grid.CellAt({x, y})) == mapping::CellState::kFree; },
+      [](const views::Pose2& a, const views::Pose2& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m) / 0.4; });
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_FALSE(plan->plan.views.empty());
+
+  // Exports: the kitchen's .bt reads back with exactly its occupied cells; room 0 is the
+  // whole map.
+  auto exported = model_->ExportOctoMap(kitchen);
+  ASSERT_TRUE(exported.ok()) << exported.status();
+  EXPECT_EQ(exported->room_id(), static_cast<uint64_t>(kitchen));
+  EXPECT_DOUBLE_EQ(exported->resolution_m(), 0.1);
+  EXPECT_EQ(exported->occupied_cells(), kitchen_cells.size());
+  auto back = OcTreeFromBinary(exported->octomap_binary());
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(OccupiedKeys(**back), kitchen_cells);
+  auto whole = model_->ExportOctoMap(0);
+  ASSERT_TRUE(whole.ok());
+  EXPECT_EQ(whole->occupied_cells(), all_cells.size());
+  EXPECT_GT(whole->occupied_cells(), exported->occupied_cells());
+  EXPECT_EQ(model_->ExportOctoMap(9999).status().code(), absl::StatusCode::kNotFound);
+  auto grid_export = model_->ExportOccupancyGrid();
+  ASSERT_TRUE(grid_export.ok());
+  EXPECT_TRUE(ValidateOccupancyGrid(*grid_export).ok());
+  EXPECT_GT(grid_export->width() * 0.05, 8.0);  // the corridor is 12 m long
+}
+
+TEST_F(WorldModelDepthTest, RoomOcTreesFollowTheRoomsAsTheyChange) {
+  // In the corridor, facing the kitchen door: the camera sees into the kitchen, which has
+  // no place, so no room, yet.
+  DriveTo(7.5, 5.0);
+  DriveTo(7.5, 4.6);
+  const int64_t corridor = RoomOfPlaceNear(*model_, 3.0, 5.0);
+  ASSERT_EQ(model_->places().rooms().size(), 1u);
+  ASSERT_NE(model_->octree(), nullptr);
+  const int seen_in_kitchen = OccupiedIn(*model_->octree(), 4.1, 0.0, 8.9, 3.6, -0.2, 2.0);
+  EXPECT_GT(seen_in_kitchen, 200) << "kitchen floor and furniture seen through the door";
+  // The door into the kitchen is a placeholder's (no place beyond it): what is seen
+  // through it is in the map but in no room.
+  const octomap::OcTree* corridor_before = model_->RoomOcTree(corridor);
+  ASSERT_NE(corridor_before, nullptr);
+  EXPECT_EQ(OccupiedIn(*corridor_before, 4.1, 0.0, 8.9, 3.6, -0.2, 2.0), 0);
+  EXPECT_TRUE(model_->ExportOctoMap(corridor).ok());
+  // Into the kitchen: a door is found, the place map splits, the kitchen gets a room, and
+  // what was seen through the door is the kitchen's.
+  DriveTo(7.5, 2.8);
+  DriveTo(8.2, 1.5);
+  ASSERT_EQ(model_->places().rooms().size(), 2u);
+  const int64_t kitchen = RoomOfPlaceNear(*model_, 8.2, 1.5);
+  const int64_t corridor_now = RoomOfPlaceNear(*model_, 3.0, 5.0);
+  ASSERT_NE(kitchen, corridor_now);
+  const octomap::OcTree* kitchen_tree = model_->RoomOcTree(kitchen);
+  const octomap::OcTree* corridor_tree = model_->RoomOcTree(corridor_now);
+  ASSERT_NE(kitchen_tree, nullptr);
+  ASSERT_NE(corridor_tree, nullptr);
+  EXPECT_GE(OccupiedIn(*kitchen_tree, 4.1, 0.0, 8.9, 3.6, -0.2, 2.0), seen_in_kitchen);
+  EXPECT_EQ(OccupiedIn(*corridor_tree, 4.1, 0.0, 8.9, 3.6, -0.2, 2.0), 0);
+}
+
+TEST_F(WorldModelTest, MalformedDepthPointsAreRejectedAndCounted) {
+  DriveTo(2.0, 5.0);
+  auto frame = [&](double dt) {
+    avs::v1::Telemetry t;
+    avs::v1::DepthPoints* d = t.mutable_depth_points();
+    *d->mutable_header()->mutable_stamp() = Stamp(Now() + dt);
+    d->mutable_sensor_pose_odom()->mutable_position()->set_z(1.0);
+    d->mutable_sensor_pose_odom()->mutable_orientation()->set_w(0.5);
+    d->mutable_sensor_pose_odom()->mutable_orientation()->set_x(-0.5);
+    d->mutable_sensor_pose_odom()->mutable_orientation()->set_y(0.5);
+    d->mutable_sensor_pose_odom()->mutable_orientation()->set_z(-0.5);
+    const float xyz[6] = {0.0f, 0.0f, 2.0f, 0.1f, 0.0f, std::nanf("")};
+    d->set_points(std::string(reinterpret_cast<const char*>(xyz), sizeof(xyz)));
+    d->set_point_count(2);
+    d->set_range_max(4.0f);
+    return t;
+  };
+  avs::v1::Telemetry t = frame(0.1);
+  t.mutable_depth_points()->set_point_count(3);
+  EXPECT_EQ(model_->Add(t).status().code(), absl::StatusCode::kInvalidArgument);
+  t = frame(0.1);
+  t.mutable_depth_points()->set_range_max(0);
+  EXPECT_EQ(model_->Add(t).status().code(), absl::StatusCode::kInvalidArgument);
+  t = frame(0.1);
+  t.mutable_depth_points()->mutable_sensor_pose_odom()->clear_orientation();
+  EXPECT_EQ(model_->Add(t).status().code(), absl::StatusCode::kInvalidArgument);
+  t = frame(0.1);
+  t.mutable_depth_points()->mutable_sensor_pose_odom()->mutable_position()->set_x(INFINITY);
+  EXPECT_EQ(model_->Add(t).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(model_->stats().rejected, 4u);
+  EXPECT_EQ(model_->stats().depth_frames, 0u);
+  // A NaN point is a missing return, not a malformed frame.
+  ASSERT_TRUE(model_->Add(frame(0.1)).ok());
+  EXPECT_EQ(model_->stats().depth_frames, 1u);
+  EXPECT_EQ(model_->depth_map().stats().points_skipped_non_finite, 1u);
+  EXPECT_EQ(model_->Add(frame(0.05)).status().code(), absl::StatusCode::kOutOfRange);
+  EXPECT_EQ(model_->stats().rejected, 5u);
+  EXPECT_EQ(model_->stats().depth_frames, 1u);
+  EXPECT_NE(model_->stats().last_error.find("not after"), std::string::npos) << model_->stats().last_error;
 }
 
 }  // namespace

@@ -10,16 +10,20 @@
 //   avsctl search cancel SEARCH_ID
 //   avsctl map get --robot ROBOT
 //   avsctl map svg FILE --robot ROBOT
+//   avsctl map grid OUT_PREFIX --robot ROBOT           (OUT_PREFIX.pgm + OUT_PREFIX.yaml, map_server format)
+//   avsctl map octomap FILE.bt --robot ROBOT [--room N] (a room's OctoMap, or the whole map without --room)
 //
 // Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "avs/v1/search.grpc.pb.h"
@@ -43,6 +47,7 @@ struct Options {
   double search_timeout_s = 0;
   int64_t from = 1;
   double speed_mps = 0.4;
+  int64_t room = 0;
 };
 
 int StatusExit(const grpc::Status& status, const std::string& what) {
@@ -139,6 +144,18 @@ grpc::Status GetPlaceMap(avs::v1::SearchService::Stub* search, const Options& o,
   return search->GetPlaceMap(&context, request, response);
 }
 
+// Writes `bytes` to `path`; on failure says so on stderr and returns false.
+bool WriteFile(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) {
+    std::cerr << "avsctl: cannot write '" << path << "'\n";
+    return false;
+  }
+  return true;
+}
+
 int Run(int argc, char** argv) {
   Options o;
   avs::common::FlagParser flags("avsctl", "avsctl [flags] COMMAND [ARGS]",
@@ -153,6 +170,8 @@ int Run(int argc, char** argv) {
                                 "  search cancel SEARCH_ID\n"
                                 "  map get --robot R           the robot's place map: rooms, doors, placeholders (--json: all)\n"
                                 "  map svg FILE --robot R      draw it (places as pies of room categories, as in the paper's Fig. 2)\n"
+                                "  map grid OUT_PREFIX --robot R   occupancy grid as OUT_PREFIX.pgm + OUT_PREFIX.yaml (map_server)\n"
+                                "  map octomap FILE.bt --robot R [--room N]  a room's OctoMap (default: the whole map) as .bt\n"
                                 "Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.");
   flags.AddString("server", &o.server, "server address host:port");
   flags.AddString("token", &o.token, "bearer token for SearchService");
@@ -167,6 +186,7 @@ int Run(int argc, char** argv) {
   flags.AddDouble("timeout", &o.search_timeout_s, "search time limit, seconds, 0 = none (search start)");
   flags.AddDouble("speed", &o.speed_mps, "top speed, m/s (robots goto)");
   flags.AddInt("from", &o.from, "first event sequence number (search watch)");
+  flags.AddInt("room", &o.room, "room id from 'map get', 0 = the whole map (map octomap)");
   int exit_code = 0;
   if (!flags.Parse(argc, argv, &exit_code)) return exit_code;
   const std::vector<std::string>& args = flags.positional();
@@ -380,6 +400,43 @@ int Run(int argc, char** argv) {
       return 1;
     }
     std::cout << "wrote " << args[2] << "\n";
+    return kOk;
+  }
+  if (command == "map" && sub == "grid" && args.size() == 3) {
+    if (o.robot.empty()) return usage("map grid needs --robot");
+    const std::string& prefix = args[2];
+    const std::string image_name = std::filesystem::path(prefix + ".pgm").filename().string();
+    avs::v1::GetOccupancyGridRequest request;
+    request.set_robot_id(o.robot);
+    request.set_image_name(image_name);
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::GetOccupancyGridResponse response;
+    grpc::Status status = search->GetOccupancyGrid(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "map grid");
+    for (const auto& [path, bytes] : {std::pair{prefix + ".pgm", &response.pgm()},
+                                      std::pair{prefix + ".yaml", &response.yaml()}}) {
+      if (!WriteFile(path, *bytes)) return 1;
+    }
+    std::cout << absl::StrFormat("wrote %s.pgm and %s.yaml (%d x %d cells of %.3f m)\n", prefix, prefix,
+                                 response.grid().width(), response.grid().height(), response.grid().resolution_m());
+    return kOk;
+  }
+  if (command == "map" && sub == "octomap" && args.size() == 3) {
+    if (o.robot.empty()) return usage("map octomap needs --robot");
+    if (o.room < 0) return usage("--room must be >= 0 (0: the whole map)");
+    avs::v1::GetOctoMapRequest request;
+    request.set_robot_id(o.robot);
+    request.set_room_id(static_cast<uint64_t>(o.room));
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::GetOctoMapResponse response;
+    grpc::Status status = search->GetOctoMap(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "map octomap");
+    if (!WriteFile(args[2], response.octomap_binary())) return 1;
+    std::cout << absl::StrFormat("wrote %s (%s, %.2f m cells: %d occupied, %d free)\n", args[2],
+                                 o.room == 0 ? std::string("whole map") : absl::StrCat("room ", o.room),
+                                 response.resolution_m(), response.occupied_cells(), response.free_cells());
     return kOk;
   }
   return usage("unknown command '" + command + (sub.empty() ? "" : " " + sub) + "' or wrong arguments");
