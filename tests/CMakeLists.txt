@@ -53,3 +53,10 @@ avs_cc_test(NAME replay_integration_test
   DEPS avs::test_process avs::replay_hardware avs::protos gRPC::grpc++
   LABELS integration TIMEOUT 300)
 add_dependencies(replay_integration_test avs-server avs-onboard)
+
+# Whole searches with the real server and robot processes (the paper's Fig. 11 runs).
+avs_cc_test(NAME search_scenario_test
+  SRCS search_scenario_test.cc
+  DEPS avs::test_process avs::protos gRPC::grpc++
+  LABELS integration TIMEOUT 900)
+add_dependencies(search_scenario_test avs-server avs-onboard)

@@ -4,9 +4,9 @@ avs_cc_library(NAME server_config
   DEPS avs::config avs::status absl::strings)
 
 avs_cc_library(NAME server
-  SRCS server.cc
-  HDRS server.h
-  DEPS avs::server_config avs::service avs::world_model avs::knowledge gRPC::grpc++ gRPC::grpc++_reflection)
+  SRCS search_runner.cc server.cc
+  HDRS search_runner.h server.h
+  DEPS avs::server_config avs::service avs::executive avs::world_model avs::place_properties avs::knowledge gRPC::grpc++ gRPC::grpc++_reflection)
 
 avs_cc_binary(NAME avs-server SRCS server_main.cc DEPS avs::server avs::knowledge avs::flags_parser)
 

@@ -24,21 +24,39 @@ std::string ReadFile(const std::string& path) {
 
 }  // namespace
 
-AvsServer::AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> knowledge)
+AvsServer::AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> knowledge,
+                     std::optional<place_properties::PlaceClassifiers> classifiers)
     : config_(std::move(config)),
       knowledge_(std::move(knowledge)),
+      classifiers_(std::move(classifiers)),
       robot_link_(&sessions_, {.heartbeat_period_s = config_.heartbeat_period_s,
                                .heartbeat_timeout_s = config_.heartbeat_timeout_s}),
       search_service_(&sessions_, &searches_,
-                      {.token = config_.auth_token, .default_command_timeout_s = config_.command_ack_timeout_s}) {
+                      {.token = config_.auth_token, .default_command_timeout_s = config_.command_ack_timeout_s}),
+      runner_(&sessions_, &searches_, knowledge_,
+              [this](const std::string& robot_id, const std::function<absl::Status(world_model::WorldModel&)>& fn) {
+                return WithModel(robot_id, fn);
+              },
+              {.executive = {}, .command_ack_timeout_s = config_.command_ack_timeout_s}) {
   sessions_.SetTelemetrySink(
       [this](const std::string& robot_id, const avs::v1::Telemetry& t) { OnTelemetry(robot_id, t); });
   search_service_.SetPlaceMapProvider([this](const std::string& robot_id) { return PlaceMapOf(robot_id); });
   WireMapExports();
+  search_service_.SetSearchStarter([this](const avs::v1::Search& search) { return runner_.Start(search); });
+}
+
+absl::Status AvsServer::WithModel(const std::string& robot_id,
+                                  const std::function<absl::Status(world_model::WorldModel&)>& fn) {
+  std::shared_ptr<RobotModel> robot = FindRobotModel(robot_id);
+  if (robot == nullptr) return absl::NotFoundError(absl::StrCat("no telemetry from robot '", robot_id, "' yet"));
+  std::lock_guard<std::mutex> lock(robot->mu);
+  if (!robot->model) return absl::FailedPreconditionError(absl::StrCat("robot '", robot_id, "' has no world model"));
+  return fn(*robot->model);
 }
 
 void AvsServer::OnTelemetry(const std::string& robot_id, const avs::v1::Telemetry& telemetry) {
-  if (!telemetry.has_odometry() && !telemetry.has_laser_scan() && !telemetry.has_depth_points()) return;
+  if (telemetry.has_detection()) runner_.OnDetection(robot_id, telemetry.detection());
+  if (telemetry.has_image() || telemetry.has_drive_state() || telemetry.has_safety_state()) return;
   std::shared_ptr<RobotModel> robot;
   {
     std::lock_guard<std::mutex> lock(models_mu_);
@@ -52,7 +70,8 @@ void AvsServer::OnTelemetry(const std::string& robot_id, const avs::v1::Telemetr
     if (knowledge_) {
       k = *knowledge_;
     }
-    absl::StatusOr<world_model::WorldModel> created = world_model::WorldModel::Create({}, std::move(k));
+    absl::StatusOr<world_model::WorldModel> created = world_model::WorldModel::Create(
+        {}, std::move(k), knowledge_ ? classifiers_ : std::nullopt);
     if (!created.ok()) {
       std::fprintf(stderr, "avs-server: %s: no world model: %s\n", robot_id.c_str(),
                    std::string(created.status().message()).c_str());
@@ -180,6 +199,7 @@ void AvsServer::Tick() {
 
 void AvsServer::Shutdown() {
   if (stopping_.exchange(true)) return;
+  runner_.Shutdown();
   if (server_ != nullptr) {
     server_->GetHealthCheckService()->SetServingStatus(false);
     server_->Shutdown(std::chrono::system_clock::now() +

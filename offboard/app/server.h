@@ -12,8 +12,10 @@
 
 #include "absl/status/status.h"
 #include "grpcpp/server.h"
+#include "offboard/app/search_runner.h"
 #include "offboard/app/server_config.h"
 #include "offboard/knowledge/knowledge.h"
+#include "offboard/place_properties/classifier.h"
 #include "offboard/world_model/world_model.h"
 #include "offboard/service/robot_link_service.h"
 #include "offboard/service/search_registry.h"
@@ -26,7 +28,8 @@ class AvsServer {
  public:
   // `knowledge`: the semantic model's default knowledge; without it the server
   // still maps (place maps without beliefs).
-  explicit AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> knowledge = std::nullopt);
+  explicit AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> knowledge = std::nullopt,
+                     std::optional<place_properties::PlaceClassifiers> classifiers = std::nullopt);
   ~AvsServer();
 
   // Binds and starts serving. UNAVAILABLE if the address cannot be bound.
@@ -45,6 +48,8 @@ class AvsServer {
   // map→odom corrections go back to the robot.
   void OnTelemetry(const std::string& robot_id, const avs::v1::Telemetry& telemetry);
   absl::StatusOr<avs::v1::PlaceMap> PlaceMapOf(const std::string& robot_id);
+  // Runs `fn` on the robot's world model under its lock (the executive's view of it).
+  absl::Status WithModel(const std::string& robot_id, const std::function<absl::Status(world_model::WorldModel&)>& fn);
 
   struct RobotModel {
     std::mutex mu;
@@ -61,12 +66,14 @@ class AvsServer {
 
   const ServerConfig config_;
   const std::optional<knowledge::Knowledge> knowledge_;
+  const std::optional<place_properties::PlaceClassifiers> classifiers_;
   std::mutex models_mu_;
   std::map<std::string, std::shared_ptr<RobotModel>> models_;
   service::SessionRegistry sessions_;
   service::SearchRegistry searches_;
   service::RobotLinkService robot_link_;
   service::SearchServiceImpl search_service_;
+  SearchRunner runner_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::atomic<bool> stopping_{false};

@@ -20,7 +20,8 @@ absl::Status ParseServerConfig(common::ConfigReader& r, ServerConfig* c) {
       .Optional("heartbeat_timeout_s", &c->heartbeat_timeout_s, Range{0.05, 60})
       .Optional("command_ack_timeout_s", &c->command_ack_timeout_s, Range{0.01, 60})
       .Optional("shutdown_grace_s", &c->shutdown_grace_s, Range{0, 60})
-      .Optional("knowledge_dir", &c->knowledge_dir);
+      .Optional("knowledge_dir", &c->knowledge_dir)
+      .Optional("place_classifiers_dir", &c->place_classifiers_dir);
   r.Section("tls", false, [&](common::ConfigReader& t) {
     t.Required("cert_file", &c->tls.cert_file).Required("key_file", &c->tls.key_file);
   });

@@ -38,6 +38,9 @@ struct ServerConfig {
   // Default knowledge for the semantic model: commonsense.yaml and learned.yaml
   // in this folder (offboard/knowledge/README.md), relative to the working directory.
   std::string knowledge_dir = "offboard/knowledge";
+  // Trained place-property classifiers (offboard/place_properties/README.md); empty: rooms
+  // are categorised without shape, size and appearance evidence.
+  std::string place_classifiers_dir = "offboard/place_properties/models";
 };
 
 // Parses a server config file (every key optional; unknown keys are errors).

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "offboard/app/server.h"
+#include "offboard/place_properties/classifier.h"
 #include "offboard/app/server_config.h"
 #include "offboard/knowledge/knowledge.h"
 #include "onboard/common/flags.h"
@@ -29,7 +30,9 @@ int Run(int argc, char** argv) {
   flags.AddString("tls-key", &tls_key, "PEM private key");
   flags.AddInt("max-message-bytes", &max_message_bytes, "largest message accepted, bytes");
   flags.AddString("port-file", &port_file, "write the bound port to this file once serving");
-  std::string knowledge_dir;
+  std::string knowledge_dir, classifiers_dir = "-";
+  flags.AddString("place-classifiers-dir", &classifiers_dir,
+                  "folder of the trained place classifiers, overrides place_classifiers_dir (\"\": none)");
   flags.AddString("knowledge-dir", &knowledge_dir,
                   "folder with commonsense.yaml and learned.yaml, overrides knowledge_dir (default offboard/knowledge)");
   int exit_code = 0;
@@ -46,6 +49,7 @@ int Run(int argc, char** argv) {
   }
   if (!listen.empty()) config.listen_address = listen;
   if (!knowledge_dir.empty()) config.knowledge_dir = knowledge_dir;
+  if (classifiers_dir != "-") config.place_classifiers_dir = classifiers_dir;
   if (!token.empty()) config.auth_token = token;
   if (!token_file.empty()) config.auth_token_file = token_file;
   if (!tls_cert.empty()) config.tls.cert_file = tls_cert;
@@ -80,7 +84,18 @@ int Run(int argc, char** argv) {
               << " (run from the repo root, or set --knowledge-dir)\n";
     return 2;
   }
-  avs::offboard::app::AvsServer server(config, std::move(*knowledge));
+  std::optional<avs::offboard::place_properties::PlaceClassifiers> classifiers;
+  if (!config.place_classifiers_dir.empty()) {
+    absl::StatusOr<avs::offboard::place_properties::PlaceClassifiers> loaded =
+        avs::offboard::place_properties::LoadPlaceClassifiers(config.place_classifiers_dir, *knowledge);
+    if (!loaded.ok()) {
+      std::cerr << "avs-server: place classifiers: " << loaded.status().message()
+                << " (run from the repo root, set --place-classifiers-dir, or \"\" for none)\n";
+      return 2;
+    }
+    classifiers = std::move(*loaded);
+  }
+  avs::offboard::app::AvsServer server(config, std::move(*knowledge), std::move(classifiers));
   if (absl::Status s = server.Start(); !s.ok()) {
     std::cerr << "avs-server: " << s.message() << "\n";
     return 1;

@@ -364,7 +364,8 @@ SearchExecutive::Drive SearchExecutive::RunCommand(avs::v1::Command command, dou
 }
 
 SearchExecutive::Drive SearchExecutive::DriveTo(double x, double y, std::optional<double> yaw,
-                                                 const std::function<bool(const WorldSnapshot&)>& poll) {
+                                                 const std::function<bool(const WorldSnapshot&)>& poll,
+                                                 bool retry_blocked) {
   absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(true);
   if (!snap.ok() || snap->costmap == nullptr) return Drive::kFailed;
   NoteRobot(*snap);
@@ -399,7 +400,53 @@ SearchExecutive::Drive SearchExecutive::DriveTo(double x, double y, std::optiona
   follow->set_max_speed_mps(options_.drive_speed_mps);
   follow->set_goal_tolerance_m(options_.goal_tolerance_m);
   const double expected_s = path.ok() ? path->time_s : 2 * kPi / options_.turn_rate_radps;
-  return RunCommand(std::move(command), 3 * expected_s + 20.0, poll, nullptr);
+  avs::v1::CommandResult result;
+  const Drive d = RunCommand(command, 3 * expected_s + 20.0, poll, &result);
+  if (d != Drive::kFailed || result.outcome() != avs::v1::COMMAND_OUTCOME_BLOCKED || !retry_blocked) return d;
+  // Blocked: the robot's obstacle avoidance holds it (it stands too close to something).
+  // Back into open space, then try once more.
+  if (Unstick() != Drive::kReached) return Drive::kFailed;
+  return DriveTo(x, y, yaw, poll, /*retry_blocked=*/false);
+}
+
+SearchExecutive::Drive SearchExecutive::Unstick() {
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(true);
+  if (!snap.ok() || snap->costmap == nullptr) return Drive::kFailed;
+  const mapping::Costmap& costmap = *snap->costmap;
+  // The nearest cell within 1.5 m with the clearance views get, the robot's cell excluded.
+  const mapping::Vec2 here{snap->robot_x_m, snap->robot_y_m};
+  const double step = costmap.resolution_m();
+  std::optional<mapping::Vec2> best;
+  double best_d = 1.5;
+  for (double dy = -1.5; dy <= 1.5; dy += step) {
+    for (double dx = -1.5; dx <= 1.5; dx += step) {
+      const double d = std::hypot(dx, dy);
+      if (d < 0.3 || d >= best_d) continue;
+      const mapping::Vec2 p{here.x + dx, here.y + dy};
+      const mapping::CellIndex c = costmap.CellAt(p);
+      if (costmap.Traversable(c) && costmap.ClearanceM(c) >= options_.view_clearance_m) best = p, best_d = d;
+    }
+  }
+  if (!best) {
+    EmitNote("blocked, and no open space within 1.5 m to back into");
+    return Drive::kFailed;
+  }
+  EmitNote(absl::StrFormat("blocked: moving into open space at (%.2f, %.2f) first", best->x, best->y));
+  avs::v1::Command command;
+  avs::v1::FollowPath* follow = command.mutable_follow_path();
+  auto* w = follow->add_waypoints();
+  w->set_x(best->x);
+  w->set_y(best->y);
+  *follow->mutable_map_to_odom() = snap->map_to_odom;
+  follow->set_max_speed_mps(0.2);
+  follow->set_goal_tolerance_m(0.15);
+  return RunCommand(std::move(command), 30.0, nullptr, nullptr);
+}
+
+bool SearchExecutive::StillThere(int64_t placeholder_id) {
+  env_->Sleep(2 * options_.world_poll_s);  // the place map refreshes every 0.5 s of robot time
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+  return snap.ok() && FindPlaceholder(snap->place_map, placeholder_id) != nullptr;
 }
 
 SearchExecutive::Drive SearchExecutive::LookAround() {
@@ -466,8 +513,15 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
     costmap = with->costmap;
   }
   const views::RoomBounds bounds = geometry->bounds;
+  const double clearance = options_.view_clearance_m;
+  mapping::PlannerOptions po;
+  po.max_speed_mps = options_.drive_speed_mps;
+  absl::StatusOr<mapping::TravelCostMap> reach =
+      mapping::TravelCostMap::Compute(*costmap, {snap.robot_x_m, snap.robot_y_m}, snap.robot_yaw_rad, po);
+  if (!reach.ok()) return reach.status();
   views::ReachableFn reachable = [&](double x, double y) {
-    return bounds.ContainsXY(x, y) && costmap->Traversable(costmap->CellAt({x, y}));
+    const mapping::CellIndex c = costmap->CellAt({x, y});
+    return bounds.ContainsXY(x, y) && reach->Reachable(c) && costmap->ClearanceM(c) >= clearance;
   };
   const double speed = options_.drive_speed_mps, turn = options_.turn_rate_radps;
   views::TravelCostFn travel = [speed, turn](const views::Pose2& a, const views::Pose2& b) {
@@ -504,7 +558,9 @@ void SearchExecutive::ApplyMiss(int64_t room_id, const views::View& view) {
   if (it == room_views_.end() || !it->second.distribution || it->second.tree == nullptr) return;
   absl::StatusOr<views::MissUpdate> update =
       views::ApplyMissedView(*it->second.tree, view, options_.views.camera, options_.sensor, &*it->second.distribution);
-  if (update.ok()) rooms_[room_id].searched_fraction = update->beta;
+  if (!update.ok()) return;
+  rooms_[room_id].searched_fraction = update->beta;
+  env_->ReportSearchedFraction(room_id, search_.target_label(), update->beta);
 }
 
 absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner,
@@ -589,7 +645,9 @@ SearchOutcome SearchExecutive::RunInformed() {
   if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
   NoteRobot(*snap);
   EmitBeliefs(snap->place_map);
-  planner::SwitchingPlanner planner(options_.planner);
+  planner::SwitchingPlannerOptions planner_options = options_.planner;
+  planner_options.search.reward_s = options_.reward_s;
+  planner::SwitchingPlanner planner(planner_options);
   absl::StatusOr<planner::ObjectSearchWorld> world = BuildWorld(*snap);
   if (!world.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(world.status().message()));
   absl::StatusOr<planner::ReplanResult> result = planner.Start(*world);
@@ -638,6 +696,16 @@ SearchOutcome SearchExecutive::RunInformed() {
         ok = d == Drive::kReached;
         preempted = d == Drive::kPreempted;
         if (!ok && !preempted) abandoned_placeholders_.push_back(action.placeholder_id);
+        if (ok && StillThere(action.placeholder_id)) {
+          // At the frontier and it is still open: look around so the laser sees past it; if
+          // that shows nothing new either, there is nothing to explore there.
+          if (LookAround() == Drive::kEnded) continue;
+          if (StillThere(action.placeholder_id)) {
+            abandoned_placeholders_.push_back(action.placeholder_id);
+            EmitNote(absl::StrCat("placeholder ", action.placeholder_id,
+                                  " stays open with the robot at it: nothing to explore there, dropped"));
+          }
+        }
         break;
       }
       case planner::SearchActionType::kCalculateViews: {

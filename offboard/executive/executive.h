@@ -82,17 +82,28 @@ class SearchEnvironment {
   virtual double NowS() = 0;
   virtual void Sleep(double seconds) = 0;
   virtual void Emit(avs::v1::SearchEvent event) = 0;
+  // β of a room for the target after views without a detection, for the semantic model
+  // (eqs. 1-2: not finding the object is evidence about the room's category).
+  virtual void ReportSearchedFraction(int64_t room_id, const std::string& label, double beta) = 0;
   // True once the search was cancelled or timed out from outside.
   virtual bool Ended() = 0;
 };
 
 struct ExecutiveOptions {
-  planner::SwitchingPlannerOptions planner;
+  planner::SwitchingPlannerOptions planner;  // planner.search.reward_s is replaced by reward_s
+  // R of §VII-B (seconds): what finding the target is worth. About ten times the longest mean
+  // search of the paper's experiment (36 min): giving up only pays once nothing plausible is
+  // left, and cheap but unlikely plans do not crowd out likely ones (§VII-B).
+  double reward_s = 20000.0;
   SearchWorldOptions world;
   views::ViewPlannerOptions views;
   views::SensorModel sensor;
   double drive_speed_mps = 0.4;
   double goal_tolerance_m = 0.3;
+  // Views are only placed where the robot keeps this much room to the nearest obstacle: its
+  // radius plus the onboard safety margin (firmware_config: 0.25 + 0.1 m) plus slack, or the
+  // robot's own obstacle avoidance would stop it short of the view (BLOCKED).
+  double view_clearance_m = 0.5;
   double detection_min_confidence = 0.5;
   double detector_recall = 0.9;  // p(detect | in view): the POMDP's detection probability
   double view_process_s = 5.0;   // pan/tilt, settle, capture, detect at a view
@@ -150,11 +161,16 @@ class SearchExecutive {
   absl::StatusOr<planner::ObjectSearchWorld> BuildWorld(const WorldSnapshot& snap) const;
   // Drives to (x, y) (yaw: turn to it there). `poll` is called every world_poll_s with a fresh
   // snapshot; returning true preempts the drive.
+  // A drive the robot reports BLOCKED is retried once after Unstick().
   Drive DriveTo(double x, double y, std::optional<double> yaw,
-                const std::function<bool(const WorldSnapshot&)>& poll = nullptr);
+                const std::function<bool(const WorldSnapshot&)>& poll = nullptr, bool retry_blocked = true);
+  // Drives a short way into open space (clearance view_clearance_m).
+  Drive Unstick();
   Drive RunCommand(avs::v1::Command command, double timeout_s,
                    const std::function<bool(const WorldSnapshot&)>& poll, avs::v1::CommandResult* result);
   Drive LookAround();
+  // After a short wait for the place map: whether the placeholder is still on the map.
+  bool StillThere(int64_t placeholder_id);
   absl::Status CalculateViews(int64_t room_id, const WorldSnapshot& snap);
   // PROCESSVIEW at a view; true if the target was detected (found_ is set).
   absl::StatusOr<bool> ProcessView(const views::View& view, uint64_t view_id);

@@ -1,7 +1,7 @@
 avs_cc_library(NAME world_model
-  SRCS world_model.cc depth_map.cc room_regions.cc
-  HDRS world_model.h depth_map.h room_regions.h
-  DEPS avs::mapping avs::place_map avs::semantics avs::knowledge avs::protos avs::proto_checks avs::status
+  SRCS world_model.cc depth_map.cc place_evidence.cc room_regions.cc
+  HDRS world_model.h depth_map.h place_evidence.h room_regions.h
+  DEPS avs::place_properties avs::mapping avs::place_map avs::semantics avs::knowledge avs::protos avs::proto_checks avs::status
        avs::views avs::map_export absl::strings octomap octomath)
 
 # Map exports in standard formats (map_server PGM + YAML, OctoMap .bt); avsctl links it too.

@@ -30,14 +30,17 @@ avs::v1::Pose2D ToProto(mapping::Vec2 p, double yaw = 0) {
 }  // namespace
 
 WorldModel::WorldModel(const WorldModelOptions& options, mapping::Mapper mapper, place_map::PlaceMap places,
-                       semantics::ChainGraphModel semantics, DepthMap depth)
+                       semantics::ChainGraphModel semantics, DepthMap depth,
+                       std::optional<PlaceEvidenceTracker> evidence)
     : options_(options),
       mapper_(std::move(mapper)),
       places_(std::move(places)),
       semantics_(std::move(semantics)),
-      depth_(std::move(depth)) {}
+      depth_(std::move(depth)),
+      evidence_(std::move(evidence)) {}
 
-absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, knowledge::Knowledge knowledge) {
+absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, knowledge::Knowledge knowledge,
+                                              std::optional<place_properties::PlaceClassifiers> classifiers) {
   if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
       !(options.correction_min_change_m >= 0)) {
     return absl::InvalidArgumentError("world model options: periods must be > 0 and the minimum change >= 0");
@@ -50,8 +53,11 @@ absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, 
   AVS_ASSIGN_OR_RETURN(DepthMap depth, DepthMap::Create(options.depth));
   AVS_ASSIGN_OR_RETURN(mapping::Mapper mapper, mapping::Mapper::Create(options.mapper));
   AVS_ASSIGN_OR_RETURN(place_map::PlaceMap places, place_map::PlaceMap::Create(options.place_map));
+  std::optional<PlaceEvidenceTracker> evidence;
+  if (classifiers) evidence.emplace(std::move(*classifiers), knowledge, options.evidence);
   AVS_ASSIGN_OR_RETURN(semantics::ChainGraphModel model, semantics::ChainGraphModel::Create(std::move(knowledge)));
-  return WorldModel(options, std::move(mapper), std::move(places), std::move(model), std::move(depth));
+  return WorldModel(options, std::move(mapper), std::move(places), std::move(model), std::move(depth),
+                    std::move(evidence));
 }
 
 absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v1::Telemetry& telemetry) {
@@ -78,6 +84,19 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
     if (*outcome == DepthFrameOutcome::kIntegrated) ++stats_.depth_frames_integrated;
     return std::optional<avs::v1::Transform2D>();
   }
+  if (telemetry.has_appearance()) {
+    absl::StatusOr<place_properties::AppearanceDescriptor> d =
+        place_properties::DescriptorFromProto(telemetry.appearance());
+    if (!d.ok()) return reject(d.status());
+    std::optional<mapping::Pose2> robot = mapper_.LatestX_map_base();
+    const place_map::Place* place = robot ? PlaceNear(robot->p) : nullptr;
+    if (evidence_ && place != nullptr) evidence_->AddDescriptor(place->id, place->position, robot->p, *d);
+    return std::optional<avs::v1::Transform2D>();
+  }
+  if (telemetry.has_detection()) {
+    if (absl::Status s = AddDetection(telemetry.detection()); !s.ok()) return reject(s);
+    return std::optional<avs::v1::Transform2D>();
+  }
   if (!telemetry.has_laser_scan()) return std::optional<avs::v1::Transform2D>();  // not for the map
   const auto& l = telemetry.laser_scan();
   mapping::LaserScanSample scan;
@@ -94,6 +113,11 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
   ++stats_.scans;
   last_scan_s_ = scan.stamp_s;
   if (update->match.outcome == mapping::MatchOutcome::kMatched) ++stats_.scans_matched;
+  if (evidence_) {
+    if (const place_map::Place* place = PlaceNear(update->X_map_base.p)) {
+      evidence_->AddScan(place->id, place->position, update->X_map_base, scan);
+    }
+  }
   if (scan.stamp_s - last_refresh_s_ >= options_.place_map_period_s) {
     if (absl::Status s = Refresh(scan.stamp_s); !s.ok()) stats_.last_error = std::string(s.message());
   }
@@ -134,10 +158,36 @@ absl::Status WorldModel::Refresh(double stamp_s) {
   } else {
     stats_.last_error = std::string(regions.status().message());
   }
-  // The semantic model over the place map (no classifier evidence or detections yet: rooms
-  // are categorised by their connectivity and the priors).
+  // The semantic model over the place map: per place the classifiers' evidence, per room the
+  // objects detected in it and β (eqs. 1-2), connectivity, placeholders.
   semantics::PlaceMapDescription description;
-  for (const place_map::Room& room : places_.rooms()) description.rooms.push_back({room.id, {}, {}});
+  std::map<int64_t, std::map<std::string, int>> counts;
+  for (const auto& [label, points] : detected_) {
+    for (const mapping::Vec2& p : points) {
+      if (std::optional<int64_t> room = regions_.RoomAt(p)) ++counts[*room][label];
+    }
+  }
+  for (const place_map::Room& room : places_.rooms()) {
+    semantics::RoomDescription d{room.id, {}, {}};
+    if (evidence_) {
+      for (int64_t id : room.place_ids) {
+        absl::StatusOr<std::optional<semantics::PlaceEvidence>> e = evidence_->Evidence(id);
+        if (e.ok() && e->has_value()) d.places.push_back(**e);
+        if (!e.ok()) stats_.last_error = std::string(e.status().message());
+      }
+    }
+    std::map<std::string, semantics::ObjectObservation> objects;
+    for (const auto& [label, n] : counts[room.id]) {
+      if (semantics_.knowledge().FindObject(label) >= 0) objects[label] = {label, n, 0.0};
+    }
+    for (const auto& [key, beta] : searched_) {
+      if (key.first != room.id) continue;
+      objects[key.second].label = key.second;
+      objects[key.second].searched_fraction = beta;
+    }
+    for (auto& [label, o] : objects) d.objects.push_back(o);
+    description.rooms.push_back(std::move(d));
+  }
   description.adjacency = places_.RoomAdjacency();
   for (const place_map::Placeholder& h : places_.placeholders()) {
     description.placeholders.push_back({h.id, h.room_id, h.door_probability, h.open_space_probability});
@@ -164,6 +214,10 @@ void WorldModel::Snapshot(double stamp_s) {
     out->set_id(static_cast<uint64_t>(p.id));
     *out->mutable_pose() = ToProto(p.position);
     out->set_room_id(static_cast<uint64_t>(p.room_id));
+    if (evidence_) {
+      absl::StatusOr<std::optional<place_properties::PlacePropertyProbabilities>> props = evidence_->Properties(p.id);
+      if (props.ok() && props->has_value()) place_properties::FillPlaceProperties(**props, out->mutable_properties());
+    }
   }
   for (const place_map::PlacePath& p : places_.paths()) {
     auto* out = m.add_paths();
@@ -222,6 +276,50 @@ void WorldModel::Snapshot(double stamp_s) {
     }
   }
   snapshot_ = std::move(m);
+}
+
+const place_map::Place* WorldModel::PlaceNear(mapping::Vec2 p) const {
+  const place_map::Place* best = nullptr;
+  double best_d = options_.evidence.max_distance_m;
+  for (const place_map::Place& place : places_.places()) {
+    const double d = std::hypot(place.position.x - p.x, place.position.y - p.y);
+    if (d <= best_d) best_d = d, best = &place;
+  }
+  return best;
+}
+
+absl::Status WorldModel::AddDetection(const avs::v1::Detection& detection) {
+  if (detection.label().empty()) return absl::InvalidArgumentError("detection without a label");
+  const std::string& frame = detection.header().frame_id();
+  mapping::Vec2 p{detection.position().x(), detection.position().y()};
+  if (frame == "odom") {
+    p = mapper_.map_to_odom().X_map_odom * p;
+  } else if (frame != "map") {
+    return absl::InvalidArgumentError(absl::StrCat("detection in frame '", frame, "' (want map or odom)"));
+  }
+  std::vector<mapping::Vec2>& seen = detected_[detection.label()];
+  for (const mapping::Vec2& q : seen) {
+    if (std::hypot(q.x - p.x, q.y - p.y) < options_.detection_merge_m) return absl::OkStatus();
+  }
+  seen.push_back(p);
+  return absl::OkStatus();
+}
+
+int WorldModel::Detections(int64_t room_id, const std::string& label) const {
+  auto it = detected_.find(label);
+  if (it == detected_.end()) return 0;
+  int n = 0;
+  for (const mapping::Vec2& p : it->second) n += regions_.RoomAt(p) == std::optional<int64_t>(room_id) ? 1 : 0;
+  return n;
+}
+
+absl::Status WorldModel::SetSearchedFraction(int64_t room_id, const std::string& label, double beta) {
+  if (!(beta >= 0 && beta <= 1)) return absl::InvalidArgumentError(absl::StrCat("searched fraction ", beta));
+  if (semantics_.knowledge().FindObject(label) < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("unknown label '", label, "'"));
+  }
+  searched_[{room_id, label}] = beta;
+  return absl::OkStatus();
 }
 
 const octomap::OcTree* WorldModel::RoomOcTree(int64_t room_id) const {

@@ -37,7 +37,9 @@
 #include "offboard/place_map/place_map.h"
 #include "offboard/semantics/chain_graph_model.h"
 #include "offboard/views/view_geometry.h"
+#include "offboard/place_properties/classifier.h"
 #include "offboard/world_model/depth_map.h"
+#include "offboard/world_model/place_evidence.h"
 #include "offboard/world_model/room_regions.h"
 
 namespace avs::offboard::world_model {
@@ -59,6 +61,9 @@ struct WorldModelOptions {
   // up to above the tallest furniture.
   double room_z_min_m = -0.1;
   double room_z_max_m = 2.6;
+  PlaceEvidenceOptions evidence;
+  // Detections of one label closer than this are one object.
+  double detection_merge_m = 0.5;
 };
 
 struct WorldModelStats {
@@ -74,7 +79,19 @@ struct WorldModelStats {
 
 class WorldModel {
  public:
-  static absl::StatusOr<WorldModel> Create(const WorldModelOptions& options, knowledge::Knowledge knowledge);
+  // With `classifiers`, each place's laser scans and the appearance descriptors of the
+  // images taken there are classified (place_evidence.h) and go into the chain graph as the
+  // place's shape, size and appearance evidence (§VI-B); without, rooms are categorised by
+  // connectivity, priors and detections only.
+  static absl::StatusOr<WorldModel> Create(const WorldModelOptions& options, knowledge::Knowledge knowledge,
+                                           std::optional<place_properties::PlaceClassifiers> classifiers = {});
+
+  // The search's searched fraction β of a room for a label (eqs. 1-2): the executive reports
+  // it after each view without a detection; it takes effect at the next refresh.
+  absl::Status SetSearchedFraction(int64_t room_id, const std::string& label, double beta);
+  // Landmark and target detections counted per room and label (distinct instances: within
+  // detection_merge_m of one already counted is the same object).
+  int Detections(int64_t room_id, const std::string& label) const;
 
   // Takes one telemetry message. Returns a correction to send to the robot when
   // one is due. Errors (the message is ignored and counted): InvalidArgument for
@@ -118,7 +135,10 @@ class WorldModel {
 
  private:
   WorldModel(const WorldModelOptions& options, mapping::Mapper mapper, place_map::PlaceMap places,
-             semantics::ChainGraphModel semantics, DepthMap depth);
+             semantics::ChainGraphModel semantics, DepthMap depth, std::optional<PlaceEvidenceTracker> evidence);
+  // The place within reach of `p` (PlaceEvidenceOptions::max_distance_m), or nullptr.
+  const place_map::Place* PlaceNear(mapping::Vec2 p) const;
+  absl::Status AddDetection(const avs::v1::Detection& detection);
   absl::Status Refresh(double stamp_s);
   void Snapshot(double stamp_s);
 
@@ -144,6 +164,10 @@ class WorldModel {
     uint64_t regions_revision = 0;
   };
   mutable std::map<int64_t, CachedRoomTree> room_trees_;
+  std::optional<PlaceEvidenceTracker> evidence_;
+  // Distinct detected objects (map frame) per label, and β per (room, label).
+  std::map<std::string, std::vector<mapping::Vec2>> detected_;
+  std::map<std::pair<int64_t, std::string>, double> searched_;
 };
 
 }  // namespace avs::offboard::world_model
