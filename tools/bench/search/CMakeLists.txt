@@ -1,0 +1,25 @@
+# tools/bench/search: avs-bench — whole object searches in-process on simulated time
+# (DESIGN.md §7, §8). The library runs one trial (bench robot + world model + executive)
+# and batches of them; the binary plans and runs experiments and writes JSON lines and
+# a summary.
+avs_cc_library(NAME bench_search
+  SRCS bench_robot.cc sim_environment.cc trial.cc experiment.cc summary.cc json.cc
+  HDRS bench_robot.h sim_environment.h trial.h experiment.h summary.h json.h profile.h
+  DEPS avs::executive avs::place_properties avs::world_model avs::world_model_sim_telemetry avs::sim_hardware avs::camera_rig
+       avs::robot_config avs::control avs::perception avs::spsc_queue avs::sim_world avs::sim_render
+       avs::sim_engine avs::knowledge avs::mapping avs::views avs::proto_checks avs::status avs::protos
+       absl::strings absl::str_format absl::status absl::statusor octomap octomath Threads::Threads ${OpenCV_LIBS})
+
+avs_cc_binary(NAME avs-bench SRCS bench_main.cc DEPS avs::bench_search avs::flags_parser avs::sim_world absl::strings)
+
+avs_cc_test(NAME bench_search_summary_test SRCS summary_test.cc DEPS avs::bench_search protobuf::libprotobuf)
+avs_cc_test(NAME bench_search_experiment_test SRCS experiment_test.cc DEPS avs::bench_search avs::sim_world)
+avs_cc_test(NAME bench_search_robot_test SRCS bench_robot_test.cc DEPS avs::bench_search avs::sim_world TIMEOUT 300)
+avs_cc_test(NAME bench_search_main_test SRCS bench_main_test.cc DEPS avs::test_process TIMEOUT 300)
+if(TARGET bench_search_main_test)
+  add_dependencies(bench_search_main_test avs-bench)
+endif()
+# A short informed search in three_rooms with the cereal box on the kitchen table:
+# FOUND, within 0.5 m of where it is.
+avs_cc_test(NAME bench_search_trial_test SRCS trial_test.cc DEPS avs::bench_search
+  LABELS integration TIMEOUT 300)

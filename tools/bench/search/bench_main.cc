@@ -1,0 +1,302 @@
+// avs-bench: whole object searches in-process on simulated time (DESIGN.md §7,
+// §8) — methods × worlds × targets × start poses × placements × map modes, in
+// parallel, the same episodes for every method — writing one JSON line per
+// trial and a summary (JSON and markdown).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "onboard/common/flags.h"
+#include "opencv2/core.hpp"
+#include "tools/bench/search/experiment.h"
+#include "tools/bench/search/json.h"
+#include "tools/bench/search/profile.h"
+#include "tools/bench/search/summary.h"
+#include "tools/sim/world/world_file.h"
+
+namespace avs::bench {
+namespace {
+
+constexpr int kBadUsage = 2;
+
+
+struct Preset {
+  std::string methods, worlds, targets;
+  int64_t starts = 1, placements = 1;
+  double time_limit_s = 1800;
+};
+
+const std::map<std::string, Preset>& Presets() {
+  static const std::map<std::string, Preset> presets = {
+      // A smoke test of every method on the paper's small floor (Fig. 11): one
+      // cereal-box episode each.
+      {"quick", {"informed,uninformed,frontier", "three_rooms", "cereal_box", 1, 1, 900}},
+      // The paper's protocol (§VIII-B): cas_floor from the corridor's west end,
+      // 12 placements of each of the three targets = 36 trials per method.
+      {"paper", {"informed,uninformed,frontier", "cas_floor", "cereal_box,stapler,mug", 1, 12, 3600}},
+  };
+  return presets;
+}
+
+std::vector<std::string> SplitList(const std::string& list) {
+  std::vector<std::string> out;
+  for (absl::string_view item : absl::StrSplit(list, ',', absl::SkipWhitespace())) {
+    out.emplace_back(item.data(), item.size());
+  }
+  return out;
+}
+
+int Usage(const std::string& message) {
+  std::cerr << "avs-bench: " << message << "\n";
+  return kBadUsage;
+}
+
+std::string Now(double t_s) { return absl::StrFormat("%7.1f s", t_s); }
+
+int Run(int argc, char** argv) {
+  std::string preset_name = "quick", methods, worlds, targets, map_modes = "unknown";
+  std::string out_dir = "build/bench/search", json_path, summary_json_path, summary_md_path;
+  std::string robot_config = "firmware_config/robot.yaml";
+  std::string commonsense = offboard::knowledge::kDefaultCommonsensePath;
+  std::string learned = offboard::knowledge::kDefaultLearnedPath;
+  int64_t starts = 0, placements = 0, seed = 1;
+  int64_t jobs = static_cast<int64_t>(std::max(1u, std::thread::hardware_concurrency()));
+  double time_limit_s = 0, view_processing_s = BenchRobotOptions{}.view_processing_s, tolerance_m = 0.5;
+  double reward_s = kBenchRewardS;
+  double costmap_radius_m = offboard::mapping::CostmapOptions{}.robot_radius_m;
+  double place_map_period_s = offboard::world_model::WorldModelOptions{}.place_map_period_s;
+  bool verbose = false, dry_run = false;
+  common::FlagParser flags(
+      "avs-bench", "avs-bench [--preset quick|paper] [flags]",
+      "Runs whole object searches in-process on simulated time: the robot's control loop, CAN drives,\n"
+      "laser, cameras and ORB detector; the server's world model, semantics, planner and executive. Trials\n"
+      "are methods x worlds x targets x start poses x placements x map modes; every method runs the same\n"
+      "start poses and target placements (the paper's rules: cereal_box in kitchens, stapler in offices or\n"
+      "meeting rooms, mug in any room but a corridor). Writes one JSON line per trial (--json) and a summary\n"
+      "per method and map mode (--summary-json, --summary-md; the table is printed too). Flags given\n"
+      "override the preset's. Exit codes: 0 ok, 1 a trial could not run, 2 bad usage, config or world.");
+  flags.AddString("preset", &preset_name, "quick (three_rooms, one cereal-box episode per method) | paper (cas_floor, "
+                                          "3 targets x 12 placements = 36 trials per method)");
+  flags.AddString("methods", &methods, "comma-separated: informed, uninformed, frontier");
+  flags.AddString("worlds", &worlds, "comma-separated world names (tools/sim/worlds/NAME.yaml) or .yaml paths");
+  flags.AddString("targets", &targets, "comma-separated target labels: cereal_box, stapler, mug");
+  flags.AddInt("starts", &starts, "start poses per world (the first is the world's robot.start)");
+  flags.AddInt("placements", &placements, "target placements per world, target and start pose");
+  flags.AddString("map-modes", &map_modes, "comma-separated map modes; only 'unknown' exists today");
+  flags.AddInt("seed", &seed, "base seed of placements, start poses and simulator noise");
+  flags.AddDouble("time-limit-s", &time_limit_s, "per-trial limit in simulated seconds");
+  flags.AddInt("jobs", &jobs, "trials run in parallel (default: number of cores)");
+  flags.AddString("out", &out_dir, "directory for trials.jsonl, summary.json and summary.md");
+  flags.AddString("json", &json_path, "the per-trial JSON lines (default OUT/trials.jsonl)");
+  flags.AddString("summary-json", &summary_json_path, "the summary as JSON (default OUT/summary.json)");
+  flags.AddString("summary-md", &summary_md_path, "the summary as markdown (default OUT/summary.md)");
+  flags.AddString("robot-config", &robot_config, "robot config YAML (geometry, limits, cameras, detector models)");
+  flags.AddString("commonsense", &commonsense, "default knowledge: commonsense.yaml");
+  flags.AddString("learned", &learned, "default knowledge: learned.yaml");
+  flags.AddDouble("view-processing-s", &view_processing_s, "simulated seconds from a view's capture to its detections");
+  flags.AddDouble("found-tolerance-m", &tolerance_m, "a FOUND counts as success within this of the target (3-D)");
+  flags.AddDouble("reward-s", &reward_s, "the planner's R (paper eq. of §VII-B: c = sum cost + R (1 - prod p)), seconds");
+  flags.AddDouble("costmap-radius-m", &costmap_radius_m,
+                  "the server costmap's robot radius (lethal band around obstacles) for planned paths");
+  flags.AddDouble("place-map-period-s", &place_map_period_s,
+                  "how often (robot time) the server refreshes the place map and beliefs; the server's default");
+  flags.AddBool("verbose", &verbose, "print every decision and action of every trial to stderr");
+  flags.AddBool("dry-run", &dry_run, "print the planned trials and exit");
+  int exit_code = 0;
+  if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
+
+  const auto preset_it = Presets().find(preset_name);
+  if (preset_it == Presets().end()) return Usage("--preset: unknown preset '" + preset_name + "' (quick, paper)");
+  const Preset& preset = preset_it->second;
+  if (!flags.WasSet("methods")) methods = preset.methods;
+  if (!flags.WasSet("worlds")) worlds = preset.worlds;
+  if (!flags.WasSet("targets")) targets = preset.targets;
+  if (!flags.WasSet("starts")) starts = preset.starts;
+  if (!flags.WasSet("placements")) placements = preset.placements;
+  if (!flags.WasSet("time-limit-s")) time_limit_s = preset.time_limit_s;
+  if (jobs < 1) return Usage("--jobs: must be >= 1");
+  if (starts < 1 || starts > 10000) return Usage("--starts: must be in [1, 10000]");
+  if (placements < 1 || placements > 10000) return Usage("--placements: must be in [1, 10000]");
+  if (!(time_limit_s > 0) || !std::isfinite(time_limit_s)) return Usage("--time-limit-s: must be > 0");
+  if (!(view_processing_s >= 0) || !std::isfinite(view_processing_s)) {
+    return Usage("--view-processing-s: must be >= 0");
+  }
+  if (!(tolerance_m > 0) || !std::isfinite(tolerance_m)) return Usage("--found-tolerance-m: must be > 0");
+  if (seed < 0) return Usage("--seed: must be >= 0");
+  if (!(reward_s > 0) || !std::isfinite(reward_s)) return Usage("--reward-s: must be > 0");
+  if (!(costmap_radius_m > 0) || costmap_radius_m > 2) return Usage("--costmap-radius-m: must be in (0, 2]");
+  if (!(place_map_period_s > 0) || place_map_period_s > 60) return Usage("--place-map-period-s: must be in (0, 60]");
+
+  ExperimentSpec spec;
+  spec.starts = static_cast<int>(starts);
+  spec.placements = static_cast<int>(placements);
+  spec.seed = static_cast<uint64_t>(seed);
+  spec.time_limit_s = time_limit_s;
+  for (const std::string& m : SplitList(methods)) {
+    const std::optional<Method> method = ParseMethod(m);
+    if (!method) return Usage("--methods: unknown method '" + m + "' (informed, uninformed, frontier)");
+    spec.methods.push_back(*method);
+  }
+  spec.map_modes.clear();
+  for (const std::string& m : SplitList(map_modes)) {
+    if (m == "known") {
+      return Usage("--map-modes: 'known' is not available yet: there is no saved-map mode (the server cannot load a "
+                   "map before a search); use --map-modes unknown");
+    }
+    if (m != "unknown") return Usage("--map-modes: unknown map mode '" + m + "' (unknown)");
+    spec.map_modes.push_back(MapMode::kUnknown);
+  }
+  for (const std::string& t : SplitList(targets)) {
+    const std::optional<sim::ObjectLabel> label = sim::ParseObjectLabel(t);
+    if (!label || !sim::Info(*label).is_target) {
+      return Usage("--targets: '" + t + "' is not a search target (cereal_box, stapler, mug)");
+    }
+    spec.targets.push_back(t);
+  }
+  for (const std::string& w : SplitList(worlds)) {
+    const bool is_path = w.find('/') != std::string::npos || absl::EndsWith(w, ".yaml");
+    const std::string path = is_path ? w : "tools/sim/worlds/" + w + ".yaml";
+    absl::StatusOr<sim::World> world = sim::LoadWorld(path);
+    if (!world.ok()) return Usage("--worlds: " + std::string(world.status().message()));
+    spec.worlds.push_back({world->name(), std::make_shared<const sim::World>(*std::move(world))});
+  }
+  if (spec.methods.empty() || spec.targets.empty() || spec.worlds.empty() || spec.map_modes.empty()) {
+    return Usage("--methods, --targets, --worlds and --map-modes need at least one entry each");
+  }
+  absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec);
+  if (!trials.ok()) return Usage(std::string(trials.status().message()));
+  if (dry_run) {
+    for (size_t i = 0; i < trials->size(); ++i) {
+      const TrialSpec& t = (*trials)[i];
+      std::cout << absl::StrFormat("%4d %-10s %-12s %-10s start %d (%.2f, %.2f, %.2f) placement %d on %s seed %d\n",
+                                   static_cast<int>(i), MethodName(t.method), t.world, t.target, t.start_index,
+                                   t.start.p.x, t.start.p.y, t.start.yaw_rad, t.placement_index,
+                                   t.placement.on.value_or("(free)"), t.seed);
+    }
+    return 0;
+  }
+
+  if (json_path.empty()) json_path = out_dir + "/trials.jsonl";
+  if (summary_json_path.empty()) summary_json_path = out_dir + "/summary.json";
+  if (summary_md_path.empty()) summary_md_path = out_dir + "/summary.md";
+  if (!flags.WasSet("json") || !flags.WasSet("summary-json") || !flags.WasSet("summary-md")) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) return Usage("--out: cannot create " + out_dir + ": " + ec.message());
+  }
+  std::ofstream json(json_path, std::ios::trunc);
+  if (!json) return Usage("--json: cannot write " + json_path);
+  std::ofstream summary_json(summary_json_path, std::ios::trunc);
+  if (!summary_json) return Usage("--summary-json: cannot write " + summary_json_path);
+  std::ofstream summary_md(summary_md_path, std::ios::trunc);
+  if (!summary_md) return Usage("--summary-md: cannot write " + summary_md_path);
+
+  absl::StatusOr<TrialResources> resources = LoadTrialResources(robot_config, commonsense, learned);
+  if (!resources.ok()) return Usage(std::string(resources.status().message()));
+  resources->bench_robot.view_processing_s = view_processing_s;
+  resources->found_tolerance_m = tolerance_m;
+  resources->executive.reward_s = reward_s;
+  resources->world_model.costmap.robot_radius_m = costmap_radius_m;
+  resources->world_model.place_map_period_s = place_map_period_s;
+
+  // One trial per thread, single-threaded inside: its CPU time is its own.
+  cv::setNumThreads(1);
+  const int n_jobs = static_cast<int>(std::min<int64_t>(jobs, static_cast<int64_t>(trials->size())));
+  std::cerr << absl::StrFormat("avs-bench: %d trials (%d methods x %d episodes x %d map modes) on %d threads\n",
+                               static_cast<int>(trials->size()), static_cast<int>(spec.methods.size()),
+                               static_cast<int>(trials->size() / (spec.methods.size() * spec.map_modes.size())),
+                               static_cast<int>(spec.map_modes.size()), n_jobs);
+  std::mutex log_mu;
+  ObserverFor observer_for;
+  if (verbose) {
+    observer_for = [&](size_t index) -> SimSearchEnvironment::Observer {
+      const std::string tag = absl::StrFormat("[%d %s]", static_cast<int>(index), MethodName((*trials)[index].method));
+      auto last_counts = std::make_shared<std::string>();
+      return [&log_mu, tag, last_counts](double t_s, const sim::Pose2& X, const avs::v1::SearchEvent& e) {
+        std::string text;
+        if (e.has_decision()) text = "decision: " + e.decision().trigger();
+        if (e.has_action()) {
+          text = absl::StrFormat("action %s subject %d command %d outcome %s",
+                                 avs::v1::ActionType_Name(e.action().action()), e.action().subject_id(),
+                                 e.action().command_id(), avs::v1::CommandOutcome_Name(e.action().outcome()));
+        }
+        if (e.has_detection()) {
+          text = absl::StrFormat("detection %s (%.2f) at (%.2f, %.2f, %.2f) %s", e.detection().label(),
+                                 e.detection().confidence(), e.detection().position().x(),
+                                 e.detection().position().y(), e.detection().position().z(),
+                                 e.detection().header().frame_id());
+        }
+        if (e.has_beliefs()) {  // when the map's shape changed
+          const std::string counts =
+              absl::StrFormat("%d places, %d placeholders, %d doors, %d rooms", e.beliefs().places_size(),
+                              e.beliefs().placeholders_size(), e.beliefs().doors_size(), e.beliefs().rooms_size());
+          if (counts != *last_counts) text = "place map: " + counts;
+          *last_counts = counts;
+        }
+        if (text.empty()) return;
+        std::lock_guard<std::mutex> lock(log_mu);
+        std::cerr << tag << " " << Now(t_s) << absl::StrFormat(" (%.2f, %.2f, %4.0f°) ", X.p.x, X.p.y, X.yaw_rad * 180 / M_PI)
+                  << text << "\n";
+      };
+    };
+  }
+  const double wall0 = WallNowS();
+  bool any_error = false;
+  const std::vector<TrialResult> results = RunTrials(
+      *trials, *resources, n_jobs,
+      [&](const TrialResult& r, size_t done, size_t total) {
+        json << TrialJsonLine(r) << "\n";
+        json.flush();
+        any_error = any_error || r.outcome == "ERROR";
+        std::lock_guard<std::mutex> lock(log_mu);
+        std::cerr << absl::StrFormat(
+            "avs-bench: [%d/%d] %-10s %s %s placement %d: %s%s, %.1f m, %.1f min simulated, %d views, %d collisions "
+            "(%.1f s wall)\n",
+            static_cast<int>(done), static_cast<int>(total), MethodName(r.spec.method), r.spec.world, r.spec.target,
+            r.spec.placement_index, r.outcome, r.found ? (r.correct ? " (correct)" : " (WRONG PLACE)") : "",
+            r.trajectory_m, r.time_s / 60, r.views, static_cast<int>(r.collisions), r.profile.total_s);
+        if (r.outcome != "FOUND") std::cerr << "avs-bench:   " << r.reason << "\n";
+      },
+      observer_for);
+  const double wall_s = WallNowS() - wall0;
+
+  const std::vector<GroupSummary> groups = Summarize(results);
+  std::ostringstream command;
+  for (int i = 0; i < argc; ++i) command << (i > 0 ? " " : "") << argv[i];
+  const std::string context = absl::StrCat(
+      "\"command\":", JsonString(command.str()), ",\"preset\":", JsonString(preset_name),
+      ",\"trials\":", results.size(), ",\"jobs\":", n_jobs, ",\"wall_s\":", JsonNumber(wall_s),
+      ",\"wall_s_per_trial\":", JsonNumber(results.empty() ? 0.0 : wall_s * n_jobs / results.size()),
+      ",\"time_limit_s\":", JsonNumber(time_limit_s), ",\"seed\":", seed);
+  summary_json << SummaryJson(groups, context) << "\n";
+  const std::string md = absl::StrFormat(
+      "# avs-bench: %s\n\n`%s`\n\n%d trials on %d threads, %.1f s wall (%.1f s per trial and thread).\n"
+      "Trajectory and time over the successful trials (the paper's convention); views, collisions and planner "
+      "CPU over all.\n\n%s",
+      preset_name, command.str(), static_cast<int>(results.size()), n_jobs, wall_s,
+      results.empty() ? 0.0 : wall_s * n_jobs / results.size(), SummaryMarkdown(groups));
+  summary_md << md;
+  std::cout << md;
+  std::cerr << "avs-bench: wrote " << json_path << ", " << summary_json_path << ", " << summary_md_path << "\n";
+  if (!json || !summary_json || !summary_md) {
+    std::cerr << "avs-bench: writing the results failed\n";
+    return 1;
+  }
+  return any_error ? 1 : 0;
+}
+
+}  // namespace
+}  // namespace avs::bench
+
+int main(int argc, char** argv) { return avs::bench::Run(argc, argv); }

@@ -1,0 +1,111 @@
+// avs-bench as a program: --help, the plan of the presets, and bad flags and
+// inputs (a message naming the flag or file, exit code 2).
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/support/process.h"
+
+namespace avs::bench {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+Result Bench(std::vector<std::string> args) {
+  args.insert(args.begin(), avs::testing::BinPath("avs-bench"));
+  const std::string dir = avs::testing::MakeTempDir();
+  Result run;
+  {
+    avs::testing::Process p(args, dir, "bench");
+    run.code = p.Wait(std::chrono::seconds(60)).value_or(-1);
+    run.out = p.Stdout();
+    run.err = p.Stderr();
+  }
+  std::filesystem::remove_all(dir);
+  return run;
+}
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+TEST(BenchMainTest, Help) {
+  const Result r = Bench({"--help"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* flag : {"--preset", "--methods", "--worlds", "--targets", "--starts", "--placements", "--map-modes",
+                           "--jobs", "--time-limit-s", "--json"}) {
+    EXPECT_THAT(r.out, HasSubstr(flag));
+  }
+}
+
+TEST(BenchMainTest, PresetPlans) {
+  const Result quick = Bench({"--preset", "quick", "--dry-run"});
+  EXPECT_EQ(quick.code, 0) << quick.err;
+  EXPECT_EQ(Lines(quick.out), 3);  // one episode, three methods
+  EXPECT_THAT(quick.out, HasSubstr("three_rooms"));
+  const Result paper = Bench({"--preset", "paper", "--dry-run"});
+  EXPECT_EQ(paper.code, 0) << paper.err;
+  EXPECT_EQ(Lines(paper.out), 108);  // 3 targets x 12 placements x 3 methods
+  EXPECT_THAT(paper.out, HasSubstr("cas_floor"));
+  // Flags override the preset.
+  const Result custom = Bench({"--preset", "paper", "--methods", "informed", "--targets", "mug", "--starts", "2",
+                               "--placements", "3", "--dry-run"});
+  EXPECT_EQ(custom.code, 0) << custom.err;
+  EXPECT_EQ(Lines(custom.out), 6);
+}
+
+TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--preset", "huge"}, "--preset: unknown preset 'huge'"},
+      {{"--methods", "informed,oracle"}, "--methods: unknown method 'oracle'"},
+      {{"--targets", "monitor"}, "--targets: 'monitor' is not a search target"},
+      {{"--map-modes", "known"}, "--map-modes: 'known' is not available yet"},
+      {{"--map-modes", "foggy"}, "--map-modes: unknown map mode 'foggy'"},
+      {{"--jobs", "0"}, "--jobs"},
+      {{"--starts", "0"}, "--starts"},
+      {{"--time-limit-s", "-5"}, "--time-limit-s"},
+      {{"--jobs", "two"}, "--jobs"},
+      {{"--no-such-flag"}, "no-such-flag"},
+      {{"--worlds", "tools/sim/worlds/atlantis.yaml"}, "atlantis.yaml"},
+      {{"--worlds", "atlantis"}, "tools/sim/worlds/atlantis.yaml"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = c.args;
+    args.push_back("--dry-run");
+    const Result r = Bench(args);
+    EXPECT_EQ(r.code, 2) << c.args[0] << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args[0];
+  }
+}
+
+TEST(BenchMainTest, BadFilesNameTheFileAndExit2) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const std::string bad_world = dir + "/bad.yaml";
+  {
+    std::ofstream f(bad_world);
+    f << "name: bad\nrooms:\n  - {id: a, category: office, polygon: [[0,0],[1,0]]}\nrobot: {start: [0.5, 0.5, 0]}\n";
+  }
+  Result r = Bench({"--worlds", bad_world, "--dry-run"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr(bad_world + ":"));
+  r = Bench({"--robot-config", dir + "/missing.yaml", "--time-limit-s", "1", "--out", dir});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("missing.yaml"));
+  r = Bench({"--json", dir + "/no/such/dir/trials.jsonl", "--time-limit-s", "1", "--out", dir});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--json: cannot write"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace avs::bench

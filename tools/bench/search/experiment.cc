@@ -1,0 +1,179 @@
+#include "tools/bench/search/experiment.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+
+namespace avs::bench {
+namespace {
+
+// FNV-1a over the bytes, then SplitMix64 (a well-mixed 64-bit seed from a few fields).
+uint64_t Mix(uint64_t h, const std::string& bytes) {
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+uint64_t SplitMix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+bool IsCorridor(const sim::Room& r) { return r.category == sim::RoomCategory::kCorridor; }
+
+}  // namespace
+
+std::function<bool(const sim::Room&)> PaperTargetRooms(sim::ObjectLabel target) {
+  switch (target) {
+    case sim::ObjectLabel::kCerealBox:
+      return [](const sim::Room& r) { return r.category == sim::RoomCategory::kKitchen; };
+    case sim::ObjectLabel::kStapler:
+      return [](const sim::Room& r) {
+        return r.category == sim::RoomCategory::kOffice || r.category == sim::RoomCategory::kMeetingRoom;
+      };
+    default:  // the mug (and any other target): any room but a corridor
+      return [](const sim::Room& r) { return !IsCorridor(r); };
+  }
+}
+
+uint64_t EpisodeSeed(uint64_t base_seed, const std::string& world, const std::string& target, int start_index,
+                     int placement_index) {
+  uint64_t h = 1469598103934665603ULL;
+  h = Mix(h, world);
+  h = Mix(h, "/" + target);
+  h = Mix(h, absl::StrCat("/", start_index, "/", placement_index));
+  return SplitMix(h ^ SplitMix(base_seed));
+}
+
+absl::StatusOr<sim::Pose2> StartPose(const sim::World& world, uint64_t base_seed, int index) {
+  if (index == 0) return world.robot_start();
+  std::vector<int> rooms;
+  for (size_t i = 0; i < world.rooms().size(); ++i) {
+    if (IsCorridor(world.rooms()[i])) rooms.push_back(static_cast<int>(i));
+  }
+  if (rooms.empty()) {
+    for (size_t i = 0; i < world.rooms().size(); ++i) rooms.push_back(static_cast<int>(i));
+  }
+  double total_area = 0;
+  for (int r : rooms) total_area += world.rooms()[static_cast<size_t>(r)].area_m2;
+  std::mt19937_64 rng(EpisodeSeed(base_seed, world.name(), "start", index, 0));
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const sim::HeightBand body{0.0, 1.5};
+  for (int attempt = 0; attempt < 2000; ++attempt) {
+    // A room by area, then a uniform point in its bounding box, kept if inside it.
+    double pick = unit(rng) * total_area;
+    int room = rooms.back();
+    for (int r : rooms) {
+      pick -= world.rooms()[static_cast<size_t>(r)].area_m2;
+      if (pick <= 0) {
+        room = r;
+        break;
+      }
+    }
+    const sim::Box2& b = world.rooms()[static_cast<size_t>(room)].bounds;
+    const sim::Vec2 p{b.min.x + unit(rng) * (b.max.x - b.min.x), b.min.y + unit(rng) * (b.max.y - b.min.y)};
+    const double yaw = (2 * unit(rng) - 1) * M_PI;
+    if (world.RoomAt(p) != room) continue;
+    if (world.obstacles().DistanceToNearest(p, body, kStartClearanceM) < kStartClearanceM) continue;
+    return sim::Pose2{p, yaw};
+  }
+  return absl::NotFoundError(absl::StrCat("world '", world.name(), "': no start pose with ", kStartClearanceM,
+                                          " m clearance found"));
+}
+
+absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec) {
+  if (spec.methods.empty() || spec.worlds.empty() || spec.targets.empty() || spec.map_modes.empty()) {
+    return absl::InvalidArgumentError("an experiment needs at least one method, world, target and map mode");
+  }
+  if (spec.starts < 1 || spec.placements < 1) {
+    return absl::InvalidArgumentError("starts and placements must be >= 1");
+  }
+  if (!(spec.time_limit_s > 0) || !std::isfinite(spec.time_limit_s)) {
+    return absl::InvalidArgumentError("the time limit must be a positive number of seconds");
+  }
+  std::vector<TrialSpec> trials;
+  for (const WorldEntry& w : spec.worlds) {
+    if (w.world == nullptr) return absl::InvalidArgumentError(absl::StrCat("world '", w.name, "' is not loaded"));
+    for (const std::string& target : spec.targets) {
+      const std::optional<sim::ObjectLabel> label = sim::ParseObjectLabel(target);
+      if (!label || !sim::Info(*label).is_target) {
+        return absl::InvalidArgumentError(absl::StrCat("'", target, "' is not a search target"));
+      }
+      for (int s = 0; s < spec.starts; ++s) {
+        absl::StatusOr<sim::Pose2> start = StartPose(*w.world, spec.seed, s);
+        if (!start.ok()) return start.status();
+        for (int k = 0; k < spec.placements; ++k) {
+          const uint64_t seed = EpisodeSeed(spec.seed, w.name, target, s, k);
+          std::mt19937_64 rng(seed);
+          absl::StatusOr<sim::ObjectSpec> placement =
+              sim::SampleObjectPlacement(*w.world, *label, "target", PaperTargetRooms(*label), rng);
+          if (!placement.ok()) {
+            return absl::NotFoundError(absl::StrCat("world '", w.name, "': cannot place the ", target,
+                                                    " by the paper's rules: ", placement.status().message()));
+          }
+          for (MapMode mode : spec.map_modes) {
+            for (Method method : spec.methods) {
+              TrialSpec t;
+              t.method = method;
+              t.map_mode = mode;
+              t.world = w.name;
+              t.base_world = w.world;
+              t.target = target;
+              t.start_index = s;
+              t.start = *start;
+              t.placement_index = k;
+              t.placement = *placement;
+              t.seed = seed;
+              t.time_limit_s = spec.time_limit_s;
+              trials.push_back(std::move(t));
+            }
+          }
+        }
+      }
+    }
+  }
+  return trials;
+}
+
+std::vector<TrialResult> RunTrials(const std::vector<TrialSpec>& trials, const TrialResources& resources, int jobs,
+                                   const TrialDone& on_done, const ObserverFor& observer_for) {
+  std::vector<TrialResult> results(trials.size());
+  std::atomic<size_t> next{0};
+  std::mutex mu;
+  size_t finished = 0;
+  auto work = [&] {
+    for (size_t i = next++; i < trials.size(); i = next++) {
+      TrialResult r;
+      try {
+        r = RunTrial(trials[i], resources, observer_for ? observer_for(i) : nullptr);
+      } catch (const std::exception& e) {  // e.g. cv::Exception: the batch goes on
+        r = TrialResult{};
+        r.spec = trials[i];
+        r.outcome = "ERROR";
+        r.reason = std::string("exception: ") + e.what();
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      results[i] = std::move(r);
+      ++finished;
+      if (on_done) on_done(results[i], finished, trials.size());
+    }
+  };
+  const int n = std::clamp(jobs, 1, static_cast<int>(std::max<size_t>(1, trials.size())));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < n; ++j) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  return results;
+}
+
+}  // namespace avs::bench

@@ -1,0 +1,237 @@
+#include "tools/bench/search/trial.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "onboard/perception/object_models.h"
+#include "tools/bench/search/json.h"
+
+namespace avs::bench {
+namespace {
+
+std::string PoseJson(const sim::Pose2& p) {
+  return JsonObject().Num("x", p.p.x).Num("y", p.p.y).Num("yaw", p.yaw_rad).str();
+}
+
+std::string PointJson(const std::array<double, 3>& p) {
+  return JsonArray({JsonNumber(p[0]), JsonNumber(p[1]), JsonNumber(p[2])});
+}
+
+std::string ProfileJson(const TrialProfile& p) {
+  return JsonObject()
+      .Num("setup_s", p.setup_s)
+      .Num("sim_s", p.sim_s)
+      .Num("laser_s", p.laser_s)
+      .Num("render_s", p.render_s)
+      .Num("detector_s", p.detector_s)
+      .Num("world_model_s", p.world_model_s)
+      .Num("world_model_scans_s", p.world_model_scans_s)
+      .Num("world_model_depth_s", p.world_model_depth_s)
+      .Num("world_model_snapshots_s", p.world_model_snapshots_s)
+      .Num("executive_s", p.executive_s)
+      .Num("executive_cpu_s", p.executive_cpu_s)
+      .Num("total_s", p.total_s)
+      .str();
+}
+
+}  // namespace
+
+const char* MethodName(Method method) {
+  switch (method) {
+    case Method::kInformed:
+      return "informed";
+    case Method::kUninformed:
+      return "uninformed";
+    case Method::kFrontier:
+      return "frontier";
+  }
+  return "?";
+}
+
+std::optional<Method> ParseMethod(const std::string& name) {
+  for (Method m : {Method::kInformed, Method::kUninformed, Method::kFrontier}) {
+    if (name == MethodName(m)) return m;
+  }
+  return std::nullopt;
+}
+
+avs::v1::SearchMethod ToProto(Method method) {
+  switch (method) {
+    case Method::kInformed:
+      return avs::v1::SEARCH_METHOD_INFORMED;
+    case Method::kUninformed:
+      return avs::v1::SEARCH_METHOD_UNINFORMED;
+    case Method::kFrontier:
+      return avs::v1::SEARCH_METHOD_FRONTIER;
+  }
+  return avs::v1::SEARCH_METHOD_UNSPECIFIED;
+}
+
+const char* MapModeName(MapMode mode) { return mode == MapMode::kKnown ? "known" : "unknown"; }
+
+absl::StatusOr<TrialResources> LoadTrialResources(const std::string& robot_config_path,
+                                                  const std::string& commonsense_path,
+                                                  const std::string& learned_path) {
+  TrialResources res;
+  absl::StatusOr<onboard::app::RobotConfig> config = onboard::app::LoadRobotConfig(robot_config_path);
+  if (!config.ok()) return config.status();
+  res.robot = *std::move(config);
+  absl::StatusOr<onboard::perception::ModelLibrary> models =
+      onboard::perception::LoadModelLibrary(res.robot.perception.models_index);
+  if (!models.ok()) {
+    return absl::Status(models.status().code(),
+                        absl::StrCat(res.robot.perception.models_index_where, ": ", models.status().message()));
+  }
+  absl::StatusOr<std::unique_ptr<onboard::perception::ObjectDetector>> detector =
+      onboard::perception::ObjectDetector::Create(*models, res.robot.perception.detector);
+  if (!detector.ok()) {
+    return absl::Status(detector.status().code(),
+                        absl::StrCat(robot_config_path, ": perception: ", detector.status().message()));
+  }
+  res.detector = std::move(*detector);
+  absl::StatusOr<offboard::knowledge::Knowledge> knowledge =
+      offboard::knowledge::LoadKnowledge(commonsense_path, learned_path);
+  if (!knowledge.ok()) return knowledge.status();
+  res.knowledge = *std::move(knowledge);
+  absl::StatusOr<offboard::place_properties::PlaceClassifiers> classifiers =
+      offboard::place_properties::LoadPlaceClassifiers("offboard/place_properties/models", res.knowledge);
+  if (!classifiers.ok()) return classifiers.status();
+  res.classifiers = std::move(*classifiers);
+  res.executive.reward_s = kBenchRewardS;
+  return res;
+}
+
+TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
+                     const SimSearchEnvironment::Observer& observer) {
+  const double wall0 = WallNowS();
+  TrialResult r;
+  r.spec = spec;
+  TrialProfile& profile = r.profile;
+  auto error = [&](const absl::Status& s) {
+    r.outcome = "ERROR";
+    r.reason = std::string(s.message());
+    profile.total_s = WallNowS() - wall0;
+    return r;
+  };
+  if (spec.map_mode == MapMode::kKnown) {
+    return error(absl::UnimplementedError("map mode 'known' needs a saved-map mode, which does not exist yet"));
+  }
+  if (spec.base_world == nullptr || resources.detector == nullptr) {
+    return error(absl::InvalidArgumentError("trial without a world or a detector"));
+  }
+  absl::StatusOr<sim::World> world = sim::WithObjects(*spec.base_world, {spec.placement});
+  if (!world.ok()) return error(world.status());
+  const int target = world->FindObject(spec.placement.id);
+  if (target < 0) return error(absl::InternalError("the placed target is not in the world"));
+  const sim::Object& object = world->objects()[static_cast<size_t>(target)];
+  r.target_position = {object.X_map_object.p.x, object.X_map_object.p.y, object.z_m + 0.5 * object.size_m[2]};
+
+  onboard::app::RobotConfig config = resources.robot;
+  config.sim.has_start = true;
+  config.sim.start = {spec.start.p.x, spec.start.p.y, spec.start.yaw_rad};
+  config.sim.seed = spec.seed;
+  absl::StatusOr<std::unique_ptr<BenchRobot>> robot =
+      BenchRobot::Create(config, &*world, resources.detector, resources.bench_robot, &profile);
+  if (!robot.ok()) return error(robot.status());
+  absl::StatusOr<offboard::world_model::WorldModel> model =
+      offboard::world_model::WorldModel::Create(resources.world_model, resources.knowledge,
+                                                resources.classifiers);
+  if (!model.ok()) return error(model.status());
+  SimSearchEnvironment env(robot->get(), &*model, resources.world_model.costmap, spec.time_limit_s, &profile);
+  env.SetObserver(observer);
+
+  avs::v1::Search search;
+  search.set_search_id(absl::StrCat("bench-", MethodName(spec.method), "-", spec.seed));
+  search.set_robot_id(config.robot_id);
+  search.set_target_label(spec.target);
+  search.set_method(ToProto(spec.method));
+  search.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
+  search.set_timeout_s(spec.time_limit_s);
+  offboard::executive::SearchExecutive executive(search, resources.knowledge, &env, resources.executive);
+  profile.setup_s = WallNowS() - wall0;
+
+  const double run_wall0 = WallNowS(), run_cpu0 = ThreadCpuNowS();
+  const offboard::executive::SearchOutcome out = executive.Run();
+  const double run_wall = WallNowS() - run_wall0, run_cpu = ThreadCpuNowS() - run_cpu0;
+  profile.executive_s = run_wall - env.wall_s();
+  profile.executive_cpu_s = run_cpu - env.cpu_s();
+
+  switch (out.state) {
+    case avs::v1::SEARCH_STATE_FOUND:
+      r.outcome = "FOUND";
+      break;
+    case avs::v1::SEARCH_STATE_EXHAUSTED:
+      r.outcome = "EXHAUSTED";
+      break;
+    case avs::v1::SEARCH_STATE_CANCELLED:
+    case avs::v1::SEARCH_STATE_TIMED_OUT:
+      r.outcome = env.Ended() ? "TIMED_OUT" : "FAILED";
+      break;
+    default:
+      r.outcome = "FAILED";
+  }
+  r.reason = out.reason;
+  r.found = out.state == avs::v1::SEARCH_STATE_FOUND && out.found.has_value();
+  if (r.found) {
+    // Map frame = the robot's odometry frame at the start pose.
+    const avs::v1::Vector3& p = out.found->position();
+    const double c = std::cos(spec.start.yaw_rad), s = std::sin(spec.start.yaw_rad);
+    r.found_position = std::array<double, 3>{spec.start.p.x + c * p.x() - s * p.y(),
+                                             spec.start.p.y + s * p.x() + c * p.y(), p.z()};
+    r.found_error_m = std::hypot((*r.found_position)[0] - r.target_position[0],
+                                 (*r.found_position)[1] - r.target_position[1],
+                                 (*r.found_position)[2] - r.target_position[2]);
+    r.correct = r.found_error_m <= resources.found_tolerance_m;
+  }
+  r.trajectory_m = (*robot)->distance_travelled_m();
+  r.estimated_trajectory_m = out.trajectory_m;
+  r.time_s = (*robot)->time_s();
+  r.views = out.views;
+  r.decisions = out.decisions;
+  r.collisions = (*robot)->collisions();
+  r.planner_cpu_s = profile.executive_cpu_s;
+  r.telemetry_rejected = env.counts().telemetry_rejected;
+  r.commands_rejected = env.counts().commands_rejected;
+  r.camera_errors = (*robot)->camera_errors();
+  profile.total_s = WallNowS() - wall0;
+  return r;
+}
+
+std::string TrialJsonLine(const TrialResult& r) {
+  const TrialSpec& s = r.spec;
+  JsonObject o;
+  o.Str("method", MethodName(s.method))
+      .Str("world", s.world)
+      .Str("target", s.target)
+      .Str("map", MapModeName(s.map_mode))
+      .Int("seed", static_cast<int64_t>(s.seed))
+      .Int("start_index", s.start_index)
+      .Raw("start", PoseJson(s.start))
+      .Int("placement_index", s.placement_index)
+      .Str("outcome", r.outcome)
+      .Str("reason", r.reason)
+      .Bool("found", r.found)
+      .Bool("correct", r.correct)
+      .Raw("target_position", PointJson(r.target_position));
+  if (r.found_position) {
+    o.Raw("found_position", PointJson(*r.found_position)).Num("found_error_m", r.found_error_m);
+  } else {
+    o.Null("found_position").Null("found_error_m");
+  }
+  o.Num("trajectory_m", r.trajectory_m)
+      .Num("estimated_trajectory_m", r.estimated_trajectory_m)
+      .Num("time_s", r.time_s)
+      .Num("time_limit_s", s.time_limit_s)
+      .Int("views", r.views)
+      .Int("collisions", static_cast<int64_t>(r.collisions))
+      .Int("decisions", r.decisions)
+      .Num("planner_cpu_s", r.planner_cpu_s)
+      .Int("telemetry_rejected", static_cast<int64_t>(r.telemetry_rejected))
+      .Int("commands_rejected", static_cast<int64_t>(r.commands_rejected))
+      .Int("camera_errors", static_cast<int64_t>(r.camera_errors))
+      .Num("wall_s", r.profile.total_s)
+      .Raw("profile", ProfileJson(r.profile));
+  return o.str();
+}
+
+}  // namespace avs::bench
