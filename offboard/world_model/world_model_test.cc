@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 #include <tuple>
 
 #include "offboard/views/target_distribution.h"
@@ -302,6 +303,54 @@ TEST_F(WorldModelTest, MalformedDepthPointsAreRejectedAndCounted) {
   EXPECT_EQ(model_->stats().rejected, 5u);
   EXPECT_EQ(model_->stats().depth_frames, 1u);
   EXPECT_NE(model_->stats().last_error.find("not after"), std::string::npos) << model_->stats().last_error;
+}
+
+}  // namespace
+}  // namespace avs::offboard::world_model
+
+namespace avs::offboard::world_model {
+namespace {
+
+// The classifiers' shape and size evidence from the laser at each place (§VI-B): fed the same
+// drive along the corridor, a model with the trained classifiers is surer that the room the
+// robot started in is a corridor than one without, and its places carry the probabilities.
+TEST(WorldModelEvidenceTest, PlaceClassifiersMakeTheCorridorACorridor) {
+  auto drive = SimDrive::Create({});
+  ASSERT_TRUE(drive.ok()) << drive.status();
+  auto knowledge = knowledge::LoadKnowledge();
+  ASSERT_TRUE(knowledge.ok()) << knowledge.status();
+  auto classifiers = place_properties::LoadPlaceClassifiers("offboard/place_properties/models", *knowledge);
+  ASSERT_TRUE(classifiers.ok()) << classifiers.status();
+  auto with = WorldModel::Create({}, *knowledge, std::move(*classifiers));
+  auto without = WorldModel::Create({}, *knowledge);
+  ASSERT_TRUE(with.ok() && without.ok());
+  for (auto [x, y] : {std::pair{5.0, 5.0}, {9.0, 5.0}, {11.0, 5.0}}) {
+    (*drive)->DriveTo(x, y, [&](const avs::v1::Telemetry& t) {
+      ASSERT_TRUE(with->Add(t).ok());
+      ASSERT_TRUE(without->Add(t).ok());
+    });
+  }
+  auto corridor = [&](const WorldModel& m) {
+    const avs::v1::PlaceMap& map = m.place_map();
+    EXPECT_GT(map.places_size(), 5);
+    const uint64_t room = map.places(0).room_id();
+    for (const auto& r : map.rooms()) {
+      if (r.id() != room) continue;
+      for (const auto& c : r.category()) {
+        if (c.category() == "corridor") return c.probability();
+      }
+    }
+    return -1.0;
+  };
+  const double p_with = corridor(*with), p_without = corridor(*without);
+  ::testing::Test::RecordProperty("p_corridor_with_classifiers", std::to_string(p_with));
+  ::testing::Test::RecordProperty("p_corridor_without", std::to_string(p_without));
+  EXPECT_GT(p_with, 0.5);
+  EXPECT_GT(p_with, p_without + 0.1) << "with " << p_with << ", without " << p_without;
+  int classified = 0;
+  for (const auto& p : with->place_map().places()) classified += p.properties().shape_size() > 0 ? 1 : 0;
+  EXPECT_GT(classified, with->place_map().places_size() / 2);
+  for (const auto& p : without->place_map().places()) EXPECT_EQ(p.properties().shape_size(), 0);
 }
 
 }  // namespace
