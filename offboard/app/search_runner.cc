@@ -17,6 +17,7 @@ class SearchRunner::Environment final : public executive::SearchEnvironment {
 
   absl::StatusOr<executive::WorldSnapshot> Snapshot(bool with_costmap) override {
     executive::WorldSnapshot snap;
+    std::optional<mapping::OccupancyGrid> grid;
     absl::Status s = runner_->models_(search_.robot_id(), [&](world_model::WorldModel& model) -> absl::Status {
       std::optional<mapping::Pose2> pose = model.mapper().LatestX_map_base();
       if (!pose) return absl::FailedPreconditionError("no odometry from the robot yet");
@@ -30,14 +31,16 @@ class SearchRunner::Environment final : public executive::SearchEnvironment {
       snap.map_to_odom.mutable_pose()->set_x(X.p.x);
       snap.map_to_odom.mutable_pose()->set_y(X.p.y);
       snap.map_to_odom.mutable_pose()->set_yaw(X.yaw_rad);
-      if (with_costmap) {
-        absl::StatusOr<mapping::Costmap> costmap = mapping::Costmap::Build(model.mapper().grid(), runner_->options_.costmap);
-        if (!costmap.ok()) return costmap.status();
-        snap.costmap = std::make_shared<const mapping::Costmap>(std::move(*costmap));
-      }
+      // Copied under the lock, inflated outside it: the robot's telemetry waits on this lock.
+      if (with_costmap) grid = model.mapper().grid();
       return absl::OkStatus();
     });
     if (!s.ok()) return s;
+    if (grid) {
+      absl::StatusOr<mapping::Costmap> costmap = mapping::Costmap::Build(*grid, runner_->options_.costmap);
+      if (!costmap.ok()) return costmap.status();
+      snap.costmap = std::make_shared<const mapping::Costmap>(std::move(*costmap));
+    }
     return snap;
   }
 

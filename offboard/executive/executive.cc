@@ -296,12 +296,10 @@ absl::StatusOr<planner::ObjectSearchWorld> SearchExecutive::BuildWorld(const Wor
   return BuildSearchWorld(in, o);
 }
 
-double SearchExecutive::RoomTargetProbability(int64_t room_id) const {
+double SearchExecutive::RoomTargetProbability(const avs::v1::PlaceMap& map, int64_t room_id) const {
   // p(target in the unsearched part of the room) = Σ_c p(C_r = c) (1 − (1 − P_exists(c))^(1−β)),
   // eq. (2) marginalised over the room's category.
-  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
-  if (!snap.ok()) return 0.0;
-  const avs::v1::Room* room = FindRoom(snap->place_map, room_id);
+  const avs::v1::Room* room = FindRoom(map, room_id);
   const int target = knowledge_.FindObject(search_.target_label());
   if (room == nullptr || target < 0) return 0.0;
   auto it = rooms_.find(room_id);
@@ -502,16 +500,12 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
   absl::StatusOr<RoomGeometry> geometry = env_->RoomGeometryOf(room_id);
   if (!geometry.ok()) return geometry.status();
   if (geometry->tree == nullptr) return absl::FailedPreconditionError(absl::StrCat("room ", room_id, ": no OctoMap"));
-  const double p = RoomTargetProbability(room_id);
+  const double p = RoomTargetProbability(snap.place_map, room_id);
   absl::StatusOr<views::TargetDistribution> dist =
       views::SpreadObjectProbability(*geometry->tree, geometry->bounds, std::max(p, 1e-9));
   if (!dist.ok()) return dist.status();
-  std::shared_ptr<const mapping::Costmap> costmap = snap.costmap;
-  if (costmap == nullptr) {
-    absl::StatusOr<WorldSnapshot> with = env_->Snapshot(true);
-    if (!with.ok()) return with.status();
-    costmap = with->costmap;
-  }
+  if (snap.costmap == nullptr) return absl::InvalidArgumentError("CALCULATEVIEWS needs a snapshot with the costmap");
+  const mapping::Costmap* costmap = snap.costmap.get();
   const views::RoomBounds bounds = geometry->bounds;
   const double clearance = options_.view_clearance_m;
   mapping::PlannerOptions po;
@@ -563,8 +557,7 @@ void SearchExecutive::ApplyMiss(int64_t room_id, const views::View& view) {
   env_->ReportSearchedFraction(room_id, search_.target_label(), update->beta);
 }
 
-absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner,
-                                                 bool greedy_order) {
+absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner) {
   auto it = room_views_.find(room_id);
   if (it == room_views_.end() || it->second.views.empty()) {
     rooms_[room_id].exhausted = true;
@@ -575,7 +568,7 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
   const uint64_t base_id = next_view_id_;
   next_view_id_ += rv.views.size();
   const int n = static_cast<int>(rv.views.size());
-  if (greedy_order || planner == nullptr) {
+  if (planner == nullptr) {
     // The uninformed baseline: every view in the greedy order.
     for (int k = 0; k < n && !env_->Ended(); ++k) {
       absl::StatusOr<bool> seen = ProcessView(rv.views[k], base_id + k);
@@ -588,7 +581,7 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
   }
   absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
   if (!snap.ok()) return snap.status();
-  const double p_room = RoomTargetProbability(room_id);
+  const double p_room = RoomTargetProbability(snap->place_map, room_id);
   planner::ViewSearchProblem problem;
   const double speed = options_.drive_speed_mps, turn = options_.turn_rate_radps;
   auto travel = [&](double x0, double y0, double yaw0, const views::View& b) {
@@ -678,7 +671,7 @@ SearchOutcome SearchExecutive::RunInformed() {
       polled = *r;
       return true;
     };
-    absl::StatusOr<WorldSnapshot> now = env_->Snapshot(true);
+    absl::StatusOr<WorldSnapshot> now = env_->Snapshot(false);
     if (!now.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(now.status().message()));
     switch (action.type) {
       case planner::SearchActionType::kMove: {
@@ -724,7 +717,7 @@ SearchOutcome SearchExecutive::RunInformed() {
         break;
       }
       case planner::SearchActionType::kSearchObject: {
-        absl::StatusOr<bool> found = SearchRoom(action.room_id, &planner, /*greedy_order=*/false);
+        absl::StatusOr<bool> found = SearchRoom(action.room_id, &planner);
         if (!found.ok() && found.status().code() == absl::StatusCode::kCancelled) continue;
         ok = found.ok();
         if (found.ok() && *found) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
@@ -799,7 +792,7 @@ SearchOutcome SearchExecutive::RunUninformed() {
     absl::StatusOr<WorldSnapshot> after = env_->Snapshot(true);
     absl::Status s = after.ok() ? CalculateViews(room, *after) : after.status();
     if (!s.ok()) EmitNote(absl::StrCat("CALCULATEVIEWS room ", room, " failed: ", s.message()));
-    (void)SearchRoom(room, nullptr, /*greedy_order=*/true);
+    (void)SearchRoom(room, /*planner=*/nullptr);
     rooms_[room].exhausted = true;
     return true;
   });

@@ -171,13 +171,15 @@ class SearchExecutive {
   Drive LookAround();
   // After a short wait for the place map: whether the placeholder is still on the map.
   bool StillThere(int64_t placeholder_id);
+  // `snap` must carry the costmap (reachability of the candidate views).
   absl::Status CalculateViews(int64_t room_id, const WorldSnapshot& snap);
   // PROCESSVIEW at a view; true if the target was detected (found_ is set).
   absl::StatusOr<bool> ProcessView(const views::View& view, uint64_t view_id);
-  // The contingent session over the room's views. True if the target was found.
-  absl::StatusOr<bool> SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner, bool greedy_order);
+  // The contingent session over the room's views (`planner` null: the uninformed baseline,
+  // every view in the greedy order). True if the target was found.
+  absl::StatusOr<bool> SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner);
   void ApplyMiss(int64_t room_id, const views::View& view);
-  double RoomTargetProbability(int64_t room_id) const;
+  double RoomTargetProbability(const avs::v1::PlaceMap& map, int64_t room_id) const;
 
   void EmitDecision(const planner::ReplanResult& result);
   void EmitNote(const std::string& trigger);

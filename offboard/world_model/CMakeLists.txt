@@ -19,7 +19,7 @@ avs_cc_library(NAME place_map_svg
 avs_cc_library(NAME world_model_sim_telemetry
   SRCS sim_telemetry.cc
   HDRS sim_telemetry.h
-  DEPS avs::protos avs::sim_engine avs::sim_world avs::robot_config avs::sim_hardware)
+  DEPS avs::protos avs::sim_engine avs::sim_world avs::robot_config avs::sim_hardware avs::camera_rig)
 
 avs_cc_test(NAME world_model_test SRCS world_model_test.cc
   DEPS avs::world_model avs::map_export avs::world_model_sim_telemetry avs::views TIMEOUT 300)

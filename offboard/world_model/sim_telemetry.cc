@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 
+#include "onboard/app/camera_rig.h"
 #include "onboard/app/robot_config.h"
 #include "onboard/app/sim_hardware.h"
 #include "tools/sim/world/world_file.h"
@@ -15,41 +16,15 @@ static_assert(std::endian::native == std::endian::little, "DepthPoints.points is
 
 constexpr double kStepS = 0.01;
 
-// Unit quaternion of a rotation matrix (Shepperd's method: the largest of w, x, y, z first).
-avs::v1::Quaternion ToQuaternion(const sim::render::Mat3& R) {
-  const double trace = R(0, 0) + R(1, 1) + R(2, 2);
-  double w, x, y, z;
-  if (trace > 0) {
-    const double s = 2.0 * std::sqrt(1.0 + trace);
-    w = 0.25 * s;
-    x = (R(2, 1) - R(1, 2)) / s;
-    y = (R(0, 2) - R(2, 0)) / s;
-    z = (R(1, 0) - R(0, 1)) / s;
-  } else if (R(0, 0) > R(1, 1) && R(0, 0) > R(2, 2)) {
-    const double s = 2.0 * std::sqrt(1.0 + R(0, 0) - R(1, 1) - R(2, 2));
-    w = (R(2, 1) - R(1, 2)) / s;
-    x = 0.25 * s;
-    y = (R(0, 1) + R(1, 0)) / s;
-    z = (R(0, 2) + R(2, 0)) / s;
-  } else if (R(1, 1) > R(2, 2)) {
-    const double s = 2.0 * std::sqrt(1.0 + R(1, 1) - R(0, 0) - R(2, 2));
-    w = (R(0, 2) - R(2, 0)) / s;
-    x = (R(0, 1) + R(1, 0)) / s;
-    y = 0.25 * s;
-    z = (R(1, 2) + R(2, 1)) / s;
-  } else {
-    const double s = 2.0 * std::sqrt(1.0 + R(2, 2) - R(0, 0) - R(1, 1));
-    w = (R(1, 0) - R(0, 1)) / s;
-    x = (R(0, 2) + R(2, 0)) / s;
-    y = (R(1, 2) + R(2, 1)) / s;
-    z = 0.25 * s;
+// The sim's transform as the robot's own (camera_rig.h's ToPose3D then encodes it exactly as
+// avs-onboard does).
+onboard::perception::Rigid3 ToRobotRigid3(const sim::render::Rigid3& X) {
+  onboard::perception::Rigid3 out;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out.R(r, c) = X.R(r, c);
   }
-  avs::v1::Quaternion q;
-  q.set_w(w);
-  q.set_x(x);
-  q.set_y(y);
-  q.set_z(z);
-  return q;
+  out.t = {X.t.x, X.t.y, X.t.z};
+  return out;
 }
 
 }  // namespace
@@ -98,10 +73,7 @@ avs::v1::Telemetry DepthPointsTelemetry(double stamp_s, const sim::render::Depth
   avs::v1::DepthPoints* d = t.mutable_depth_points();
   *d->mutable_header()->mutable_stamp() = Stamp(stamp_s);
   d->mutable_header()->set_frame_id("camera_optical");
-  d->mutable_sensor_pose_odom()->mutable_position()->set_x(X_odom_optical.t.x);
-  d->mutable_sensor_pose_odom()->mutable_position()->set_y(X_odom_optical.t.y);
-  d->mutable_sensor_pose_odom()->mutable_position()->set_z(X_odom_optical.t.z);
-  *d->mutable_sensor_pose_odom()->mutable_orientation() = ToQuaternion(X_odom_optical.R);
+  *d->mutable_sensor_pose_odom() = onboard::app::ToPose3D(ToRobotRigid3(X_odom_optical));
   d->mutable_points()->assign(reinterpret_cast<const char*>(depth.xyz_optical_m.data()),
                               depth.xyz_optical_m.size() * sizeof(float));
   d->set_point_count(static_cast<uint32_t>(depth.size()));
