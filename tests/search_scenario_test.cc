@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <thread>
 
 #include "avs/v1/search.grpc.pb.h"
 #include "grpcpp/create_channel.h"
@@ -179,7 +180,20 @@ TEST_F(SearchScenarioTest, CancellingStopsTheSearchAndBadRequestsAreRefused) {
   avs::v1::CancelSearchResponse cancelled;
   ASSERT_TRUE(search_->CancelSearch(Context().get(), cancel, &cancelled).ok());
   EXPECT_EQ(cancelled.search().state(), avs::v1::SEARCH_STATE_CANCELLED);
-  // The executive lets go of the robot: a new search can start within a few seconds.
+  // The executive lets go of the robot and stops it: within a few seconds its odometry stands
+  // still, and a new search can start.
+  auto pose = [&] {
+    avs::v1::ListRobotsResponse r;
+    EXPECT_TRUE(search_->ListRobots(Context().get(), {}, &r).ok());
+    return r.robots_size() > 0 ? r.robots(0).pose_odom() : avs::v1::Pose2D();
+  };
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  const avs::v1::Pose2D a = pose();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const avs::v1::Pose2D b = pose();
+  EXPECT_LT(std::hypot(b.x() - a.x(), b.y() - a.y()), 0.02) << "the robot still drives after the cancel";
+  EXPECT_LT(std::abs(std::remainder(b.yaw() - a.yaw(), 2 * M_PI)), 0.02) << "the robot still turns after the cancel";
+  EXPECT_EQ(Get(search.search_id()).state(), avs::v1::SEARCH_STATE_CANCELLED);
   avs::v1::Search again;
   EXPECT_TRUE(WaitFor([&] { return Start("mug", &again).ok(); }, std::chrono::seconds(10)));
 }
