@@ -58,5 +58,5 @@ add_dependencies(replay_integration_test avs-server avs-onboard)
 avs_cc_test(NAME search_scenario_test
   SRCS search_scenario_test.cc
   DEPS avs::test_process avs::protos gRPC::grpc++
-  LABELS integration TIMEOUT 900)
+  LABELS scenario TIMEOUT 900)
 add_dependencies(search_scenario_test avs-server avs-onboard)
