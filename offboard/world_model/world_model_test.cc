@@ -353,5 +353,73 @@ TEST(WorldModelEvidenceTest, PlaceClassifiersMakeTheCorridorACorridor) {
   for (const auto& p : without->place_map().places()) EXPECT_EQ(p.properties().shape_size(), 0);
 }
 
+
+// Paper §VI-B, Fig. 3: a detected landmark object is evidence for its room's category. Two models
+// get the same drive corridor → kitchen; one also gets the onboard detector's report of a coffee
+// machine on the kitchen counter. Only its kitchen room becomes likely a kitchen, and the count
+// goes to that room alone.
+TEST(WorldModelLandmarkTest, ACoffeeMachineDetectedInTheKitchenMakesItAKitchen) {
+  auto drive = SimDrive::Create({});
+  ASSERT_TRUE(drive.ok()) << drive.status();
+  auto knowledge = knowledge::LoadKnowledge();
+  ASSERT_TRUE(knowledge.ok()) << knowledge.status();
+  auto with = WorldModel::Create({}, *knowledge);
+  auto without = WorldModel::Create({}, *knowledge);
+  ASSERT_TRUE(with.ok() && without.ok());
+  auto feed = [&](double x, double y) {
+    (*drive)->DriveTo(x, y, [&](const avs::v1::Telemetry& t) {
+      ASSERT_TRUE(with->Add(t).ok());
+      ASSERT_TRUE(without->Add(t).ok());
+    });
+  };
+  feed(7.5, 5.0);
+  feed(7.5, 2.8);
+  feed(8.2, 1.5);
+  // The map frame is the odom frame at the start (1, 5) facing +x: world (8.3, 2.0) is map (7.3, -3.0).
+  avs::v1::Telemetry t;
+  *t.mutable_detection()->mutable_header()->mutable_stamp() = Stamp((*drive)->stamp_s());
+  t.mutable_detection()->mutable_header()->set_frame_id("map");
+  t.mutable_detection()->set_label("coffee_machine");
+  t.mutable_detection()->set_confidence(0.9f);
+  t.mutable_detection()->mutable_position()->set_x(7.3);
+  t.mutable_detection()->mutable_position()->set_y(-3.0);
+  t.mutable_detection()->mutable_position()->set_z(1.0);
+  ASSERT_TRUE(with->Add(t).ok());
+  ASSERT_TRUE(with->Add(t).ok()) << "the same object reported twice";
+  feed(8.0, 2.0);  // the next refresh takes the detection in
+
+  auto kitchen_room = [](const WorldModel& m) -> std::optional<int64_t> {
+    return m.room_regions().RoomAt({7.3, -3.0});
+  };
+  auto p_of = [](const WorldModel& m, int64_t room, const std::string& category) {
+    for (const auto& r : m.place_map().rooms()) {
+      if (static_cast<int64_t>(r.id()) != room) continue;
+      for (const auto& c : r.category()) {
+        if (c.category() == category) return c.probability();
+      }
+    }
+    return -1.0;
+  };
+  ASSERT_EQ(with->place_map().rooms_size(), 2) << with->place_map().DebugString();
+  std::optional<int64_t> kitchen = kitchen_room(*with);
+  ASSERT_TRUE(kitchen.has_value());
+  ASSERT_EQ(kitchen_room(*without), kitchen) << "same drive, same rooms";
+  int64_t corridor = 0;
+  for (const auto& r : with->place_map().rooms()) {
+    if (static_cast<int64_t>(r.id()) != *kitchen) corridor = static_cast<int64_t>(r.id());
+  }
+  EXPECT_EQ(with->Detections(*kitchen, "coffee_machine"), 1);
+  EXPECT_EQ(with->Detections(corridor, "coffee_machine"), 0);
+  EXPECT_EQ(without->Detections(*kitchen, "coffee_machine"), 0);
+
+  const double p_with = p_of(*with, *kitchen, "kitchen"), p_without = p_of(*without, *kitchen, "kitchen");
+  ::testing::Test::RecordProperty("p_kitchen_with_coffee_machine", std::to_string(p_with));
+  ::testing::Test::RecordProperty("p_kitchen_without", std::to_string(p_without));
+  EXPECT_GT(p_with, 0.5) << "with " << p_with << ", without " << p_without;
+  EXPECT_GT(p_with, 2 * p_without) << "with " << p_with << ", without " << p_without;
+  // The corridor did not become a kitchen.
+  EXPECT_LT(p_of(*with, corridor, "kitchen"), 0.5);
+}
+
 }  // namespace
 }  // namespace avs::offboard::world_model
