@@ -22,17 +22,63 @@ bool Finite(const Pose2& p) { return std::isfinite(p.p.x) && std::isfinite(p.p.y
 // (unknown space counts as open: it may be). The ray is `2 * half_band_m`
 // thick across `dir` (along `band`): a wall mapped one cell thick (laser hits
 // on its faces only) still stops a ray that runs beside it at a slant.
-double FreeRun(const mapping::OccupancyGrid& grid, Vec2 p, Vec2 dir, Vec2 band, double half_band_m, double max_m) {
+//
+// With `clearance` (a costmap of the same grid revision), samples that cannot
+// reach an occupied cell are skipped: at a sample whose cell centre is D from
+// the nearest occupied cell centre, every band sample of the next
+// D - half_band - one cell diagonal metres lies in a cell that is not occupied
+// (its centre is within half a diagonal of the sample, the sample within that
+// distance plus the band of this cell's centre). The samples that remain are
+// the plain loop's, so the result is the same.
+double FreeRun(const mapping::OccupancyGrid& grid, const mapping::Costmap* clearance, Vec2 p, Vec2 dir, Vec2 band,
+               double half_band_m, double max_m) {
   const double step = 0.5 * grid.resolution_m();
   const double band_step = grid.resolution_m();
+  const double diagonal = std::sqrt(2.0) * grid.resolution_m();
   const int k_max = static_cast<int>(std::floor(half_band_m / band_step + 1e-9));
-  for (double s = 0; s <= max_m; s += step) {
+  const int n_max = static_cast<int>(std::floor(max_m / step + 1e-9));
+  for (int i = 0; i <= n_max; ++i) {
+    const double s = i * step;
+    if (clearance != nullptr) {
+      const double skip = clearance->ClearanceM(clearance->CellAt({p.x + dir.x * s, p.y + dir.y * s})) -
+                          k_max * band_step - diagonal - 1e-6;
+      if (skip >= step) {
+        // Samples i + 1 .. i + n are free, and so is i (skip > 0): continue at i + n.
+        i += static_cast<int>(std::floor(skip / step)) - 1;
+        continue;
+      }
+    }
     for (int k = -k_max; k <= k_max; ++k) {
       const Vec2 q{p.x + dir.x * s + band.x * k * band_step, p.y + dir.y * s + band.y * k * band_step};
       if (grid.State(grid.CellAt(q)) == CellState::kOccupied) return s;
     }
   }
   return max_m;
+}
+
+// A fingerprint of the occupied cells of `costmap` in the box around segment a-b grown by
+// `margin_m`: equal sets give equal values, a changed set a different one but for a 2^-64-ish
+// chance (cells hashed by their grid coordinates, so the value survives the grid growing).
+// Never 0 (0 means "not probed yet").
+uint64_t OccupiedSignature(const mapping::Costmap& costmap, Vec2 a, Vec2 b, double margin_m) {
+  const mapping::CellIndex lo = costmap.CellAt({std::min(a.x, b.x) - margin_m, std::min(a.y, b.y) - margin_m});
+  const mapping::CellIndex hi = costmap.CellAt({std::max(a.x, b.x) + margin_m, std::max(a.y, b.y) + margin_m});
+  const mapping::CellBox& box = costmap.bounds();
+  const std::vector<CellState>& states = costmap.states();
+  uint64_t sum = 0, count = 0;
+  for (int y = std::max(lo.y, box.min.y); y <= std::min(hi.y, box.max.y - 1); ++y) {
+    for (int x = std::max(lo.x, box.min.x); x <= std::min(hi.x, box.max.x - 1); ++x) {
+      if (states[static_cast<size_t>(costmap.Index({x, y}))] != CellState::kOccupied) continue;
+      // splitmix64 of the packed coordinates.
+      uint64_t z = (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32 | static_cast<uint32_t>(y)) +
+                   0x9e3779b97f4a7c15ULL;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      sum += z ^ (z >> 31);
+      ++count;
+    }
+  }
+  return (sum ^ (count * 0xd6e8feb86659fd93ULL)) | 1;
 }
 
 // Int ids sorted ascending in a vector.
@@ -58,7 +104,8 @@ absl::Status ValidatePlaceMapOptions(const PlaceMapOptions& o) {
 }
 
 std::optional<DoorEstimate> EstimateDoor(const mapping::OccupancyGrid& grid, Vec2 p, double yaw_rad,
-                                         const PlaceMapOptions& options) {
+                                         const PlaceMapOptions& options, const mapping::Costmap* costmap) {
+  if (costmap != nullptr && costmap->grid_revision() != grid.revision()) costmap = nullptr;
   // Free width across the direction of travel at offsets s along it.
   const Vec2 along{std::cos(yaw_rad), std::sin(yaw_rad)};
   const Vec2 left{-along.y, along.x}, right{along.y, -along.x};
@@ -77,8 +124,8 @@ std::optional<DoorEstimate> EstimateDoor(const mapping::OccupancyGrid& grid, Vec
     // Rays across the crossing direction, thickened along it by the probe
     // step: a sample near a thin wall sees it even when the rays drift off
     // the wall line because the crossing direction is off by up to ~0.2 rad.
-    const double l = FreeRun(grid, q, left, along, kStep, max_side);
-    const double r = FreeRun(grid, q, right, along, kStep, max_side);
+    const double l = FreeRun(grid, costmap, q, left, along, kStep, max_side);
+    const double r = FreeRun(grid, costmap, q, right, along, kStep, max_side);
     width[i + kSteps] = l + r;
     offset[i + kSteps] = 0.5 * (l - r);
   }
@@ -268,7 +315,7 @@ void PlaceMap::UpdatePlaceholders(const mapping::OccupancyGrid& grid, const mapp
         const double t = len > 1e-6 ? s / len : 0;
         const Vec2 q{from.x + d.x * t, from.y + d.y * t};
         for (double dyaw : {0.0, 0.35, -0.35, 0.7, -0.7}) {
-          if (auto e = EstimateDoor(grid, q, yaw + dyaw, options_)) {
+          if (auto e = EstimateDoor(grid, q, yaw + dyaw, options_, &costmap)) {
             h.door_probability = std::max(h.door_probability, e->probability);
           }
         }
@@ -315,20 +362,28 @@ absl::StatusOr<PlaceMapChanges> PlaceMap::Update(const Pose2& X_map_base, const 
   if (at) current_place_ = at;
   // Doors where the robot drives, and along the paths it drove (a door's
   // jambs are often mapped only once the robot has seen both sides of the wall).
-  if (auto e = EstimateDoor(grid, here, X_map_base.yaw_rad, options_)) {
+  if (auto e = EstimateDoor(grid, here, X_map_base.yaw_rad, options_, &costmap)) {
     changes.doors_added += AddOrUpdateDoor(*e, X_map_base.yaw_rad);
   }
-  for (const PlacePath& path : paths_) {
+  path_probe_signatures_.resize(paths_.size(), 0);
+  for (size_t i = 0; i < paths_.size(); ++i) {
+    const PlacePath& path = paths_[i];
     if (path.through_door) continue;
     const Vec2 a = FindPlace(path.a)->position, b = FindPlace(path.b)->position;
-    // The grid changes only within the laser's reach of the robot.
+    // The grid changes only within the laser's reach of the robot...
     if (std::min(Dist(a, here), Dist(b, here)) > options_.door_probe_radius_m) continue;
+    // ... and the probes below see only occupied cells within reach of the path: when those
+    // are the ones of the last probe, so are the answers.
+    // Reach: EstimateDoor's ±0.6 m window, its rays of door_max_width_m + 0.6 m, their band, a cell.
+    const uint64_t signature = OccupiedSignature(costmap, a, b, 0.6 + options_.door_max_width_m + 0.6 + 0.2);
+    if (signature == path_probe_signatures_[i]) continue;
+    path_probe_signatures_[i] = signature;
     const double yaw = std::atan2(b.y - a.y, b.x - a.x);
     for (double s = 0.1; s < path.length_m; s += 0.1) {
       const double t = s / path.length_m;
       const Vec2 q{a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t};
       for (double dyaw : {0.0, 0.35, -0.35, 0.7, -0.7}) {
-        auto e = EstimateDoor(grid, q, yaw + dyaw, options_);
+        auto e = EstimateDoor(grid, q, yaw + dyaw, options_, &costmap);
         if (e && e->probability >= options_.door_room_threshold) {
           changes.doors_added += AddOrUpdateDoor(*e, yaw + dyaw);
         }

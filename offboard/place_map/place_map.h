@@ -111,13 +111,15 @@ struct PlaceMapChanges {
 
 // A door hypothesis for an opening at `p` crossed in direction `yaw` (see the
 // header comment); nullopt if there is no opening of door width there.
+// `costmap`, if given and built from the grid's current revision, only makes it
+// faster (its clearances let free stretches be skipped); the result is the same.
 struct DoorEstimate {
   Vec2 center;
   double width_m = 0;
   double probability = 0;
 };
 std::optional<DoorEstimate> EstimateDoor(const mapping::OccupancyGrid& grid, Vec2 p, double yaw_rad,
-                                         const PlaceMapOptions& options);
+                                         const PlaceMapOptions& options, const mapping::Costmap* costmap = nullptr);
 
 class PlaceMap {
  public:
@@ -154,6 +156,8 @@ class PlaceMap {
   PlaceMapOptions options_;
   std::vector<Place> places_;
   std::vector<PlacePath> paths_;
+  // Per path: the occupied cells around it when it was last probed for doors (see Update).
+  std::vector<uint64_t> path_probe_signatures_;
   std::vector<Door> doors_;
   std::vector<Placeholder> placeholders_;
   std::vector<Room> rooms_;

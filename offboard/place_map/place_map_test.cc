@@ -192,6 +192,38 @@ TEST(EstimateDoorTest, FindsAnOpeningInAWallOneCellThickProbedAtASlant) {
   EXPECT_FALSE(EstimateDoor(*grid, {1.5, 0.5}, 0.0, options).has_value());
 }
 
+// The costmap only speeds EstimateDoor up: over a mapped three_rooms grid, probes on a lattice
+// at every crossing angle the place map uses give the same doors with and without it, and some
+// of them are doors (so the comparison covers both answers).
+TEST_F(PlaceMapTest, EstimateDoorWithTheCostmapIsEstimateDoorWithout) {
+  Tour({{1.0, 5.0}, {7.5, 5.0}, {7.5, 3.0}, {8.2, 1.5}, {7.5, 3.0}, {7.5, 5.0}, {11.0, 5.0}});
+  auto costmap = mapping::Costmap::Build(*grid_, {});
+  ASSERT_TRUE(costmap.ok());
+  int probes = 0, doors = 0;
+  for (double x = 0.5; x < 12.0; x += 0.13) {
+    for (double y = 0.5; y < 7.0; y += 0.17) {
+      for (double yaw : {0.0, 0.35, -0.35, 0.7, -0.7, M_PI / 2, -M_PI / 2 + 0.2}) {
+        const auto plain = EstimateDoor(*grid_, {x, y}, yaw, map_->options());
+        const auto fast = EstimateDoor(*grid_, {x, y}, yaw, map_->options(), &*costmap);
+        ++probes;
+        ASSERT_EQ(plain.has_value(), fast.has_value()) << "at (" << x << ", " << y << ") yaw " << yaw;
+        if (!plain) continue;
+        ++doors;
+        EXPECT_EQ(plain->center.x, fast->center.x);
+        EXPECT_EQ(plain->center.y, fast->center.y);
+        EXPECT_EQ(plain->width_m, fast->width_m);
+        EXPECT_EQ(plain->probability, fast->probability);
+      }
+    }
+  }
+  EXPECT_GT(doors, 10) << "of " << probes << " probes";
+  // A costmap of an older grid revision is not used (it would be wrong): still the same answers.
+  See({{11.0, 5.0}, M_PI});
+  const auto stale = EstimateDoor(*grid_, {7.5, 4.0}, M_PI / 2, map_->options(), &*costmap);
+  const auto plain = EstimateDoor(*grid_, {7.5, 4.0}, M_PI / 2, map_->options());
+  ASSERT_EQ(stale.has_value(), plain.has_value());
+}
+
 TEST_F(PlaceMapTest, RejectsBadInput) {
   auto costmap = mapping::Costmap::Build(*grid_, {});
   ASSERT_TRUE(costmap.ok());

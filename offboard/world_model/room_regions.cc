@@ -158,7 +158,8 @@ absl::Status ValidateRoomRegionOptions(const RoomRegionOptions& o) {
 }
 
 absl::StatusOr<RoomRegions> RoomRegions::Compute(const mapping::OccupancyGrid& grid,
-                                                 const place_map::PlaceMap& places, const RoomRegionOptions& options) {
+                                                 const place_map::PlaceMap& places, const RoomRegionOptions& options,
+                                                 const mapping::Costmap* costmap) {
   AVS_RETURN_IF_ERROR(ValidateRoomRegionOptions(options));
   RoomRegions out;
   out.resolution_m_ = grid.resolution_m();
@@ -348,7 +349,7 @@ absl::StatusOr<RoomRegions> RoomRegions::Compute(const mapping::OccupancyGrid& g
         last_estimate = i;
         for (double dyaw : {0.0, 0.4, -0.4}) {
           if (probe.door) break;  // found crossing straight: the oblique tries add nothing
-          std::optional<place_map::DoorEstimate> e = place_map::EstimateDoor(grid, q, yaw + dyaw, places.options());
+          std::optional<place_map::DoorEstimate> e = place_map::EstimateDoor(grid, q, yaw + dyaw, places.options(), costmap);
           if (e && e->probability >= threshold && (!probe.door || e->probability > probe.door->probability) &&
               WallFlanksOpening(grid, e->center, yaw + dyaw, e->width_m)) {
             probe.door = e;

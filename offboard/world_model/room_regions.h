@@ -88,8 +88,11 @@ class RoomRegions {
 
   // Regions of every room of `places` on `grid`. A room none of whose places is
   // near a free cell gets an empty region. InvalidArgument for bad options.
+  // `costmap`, if built from the grid's current revision, only speeds up the door
+  // probes (place_map::EstimateDoor); the regions are the same.
   static absl::StatusOr<RoomRegions> Compute(const mapping::OccupancyGrid& grid, const place_map::PlaceMap& places,
-                                             const RoomRegionOptions& options = {});
+                                             const RoomRegionOptions& options = {},
+                                             const mapping::Costmap* costmap = nullptr);
 
   // One entry per room of the place map, in its order.
   const std::vector<RoomRegion>& regions() const { return regions_; }

@@ -42,8 +42,11 @@ WorldModel::WorldModel(const WorldModelOptions& options, mapping::Mapper mapper,
 absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, knowledge::Knowledge knowledge,
                                               std::optional<place_properties::PlaceClassifiers> classifiers) {
   if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
-      !(options.correction_min_change_m >= 0)) {
-    return absl::InvalidArgumentError("world model options: periods must be > 0 and the minimum change >= 0");
+      !(options.place_map_max_period_s >= options.place_map_period_s) || !(options.correction_min_change_m >= 0) ||
+      !(options.place_map_min_motion_m >= 0) || !(options.place_map_min_turn_rad >= 0)) {
+    return absl::InvalidArgumentError(
+        "world model options: periods must be > 0 (place_map_max_period_s >= place_map_period_s) and the minimum "
+        "changes >= 0");
   }
   if (!std::isfinite(options.room_z_min_m) || !std::isfinite(options.room_z_max_m) ||
       options.room_z_max_m <= options.room_z_min_m) {
@@ -144,19 +147,26 @@ absl::Status WorldModel::Refresh(double stamp_s) {
   last_refresh_s_ = stamp_s;
   std::optional<mapping::Pose2> robot = mapper_.LatestX_map_base();
   if (!robot) return absl::FailedPreconditionError("no robot pose yet");
-  AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap, mapping::Costmap::Build(mapper_.grid(), options_.costmap));
-  absl::StatusOr<mapping::TravelCostMap> reach =
-      mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
-  AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
-  ++stats_.place_map_updates;
-  // The rooms' extents with the place map, so both describe the same rooms.
-  absl::StatusOr<RoomRegions> regions = RoomRegions::Compute(mapper_.grid(), places_, options_.room_regions);
-  if (regions.ok()) {
-    regions_ = std::move(*regions);
-    ++regions_revision_;
-    std::erase_if(room_trees_, [&](const auto& entry) { return regions_.Find(entry.first) == nullptr; });
-  } else {
-    stats_.last_error = std::string(regions.status().message());
+  const double moved = std::hypot(robot->p.x - last_geometry_pose_.p.x, robot->p.y - last_geometry_pose_.p.y);
+  const double turned = std::abs(mapping::WrapAngle(robot->yaw_rad - last_geometry_pose_.yaw_rad));
+  if (stamp_s - last_geometry_s_ >= options_.place_map_max_period_s || moved >= options_.place_map_min_motion_m ||
+      turned >= options_.place_map_min_turn_rad) {
+    last_geometry_s_ = stamp_s;
+    last_geometry_pose_ = *robot;
+    AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap, mapping::Costmap::Build(mapper_.grid(), options_.costmap));
+    absl::StatusOr<mapping::TravelCostMap> reach =
+        mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
+    AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
+    ++stats_.place_map_updates;
+    // The rooms' extents with the place map, so both describe the same rooms.
+    absl::StatusOr<RoomRegions> regions = RoomRegions::Compute(mapper_.grid(), places_, options_.room_regions, &costmap);
+    if (regions.ok()) {
+      regions_ = std::move(*regions);
+      ++regions_revision_;
+      std::erase_if(room_trees_, [&](const auto& entry) { return regions_.Find(entry.first) == nullptr; });
+    } else {
+      stats_.last_error = std::string(regions.status().message());
+    }
   }
   // The semantic model over the place map: per place the classifiers' evidence, per room the
   // objects detected in it and β (eqs. 1-2), connectivity, placeholders.
@@ -208,7 +218,7 @@ void WorldModel::Snapshot(double stamp_s) {
   avs::v1::PlaceMap m;
   *m.mutable_header()->mutable_stamp() = Stamp(stamp_s);
   m.mutable_header()->set_frame_id("map");
-  m.set_revision(stats_.place_map_updates);
+  m.set_revision(++stats_.refreshes);
   for (const place_map::Place& p : places_.places()) {
     auto* out = m.add_places();
     out->set_id(static_cast<uint64_t>(p.id));

@@ -48,8 +48,14 @@ struct WorldModelOptions {
   mapping::MapperOptions mapper;
   mapping::CostmapOptions costmap;
   place_map::PlaceMapOptions place_map;
-  // The place map and the beliefs are refreshed at most this often (robot time).
+  // The place map and the beliefs are refreshed at most this often (robot time)...
   double place_map_period_s = 0.5;
+  // ... the map's parts (costmap, place map, room regions) only once the robot moved or turned
+  // this much since their last refresh, or place_map_max_period_s passed (a robot standing
+  // still to take views barely changes the grid); the beliefs at every refresh.
+  double place_map_min_motion_m = 0.1;
+  double place_map_min_turn_rad = 0.15;
+  double place_map_max_period_s = 2.0;
   // A map→odom correction goes to the robot when it moved this much since the last one sent...
   double correction_min_change_m = 0.02;
   // ... and at most this often.
@@ -71,7 +77,8 @@ struct WorldModelStats {
   uint64_t scans = 0;
   uint64_t scans_matched = 0;
   uint64_t rejected = 0;  // malformed, non-finite or out-of-order
-  uint64_t place_map_updates = 0;
+  uint64_t place_map_updates = 0;  // the map parts refreshed (see place_map_min_motion_m)
+  uint64_t refreshes = 0;          // beliefs and snapshot refreshed: the snapshot's revision
   uint64_t depth_frames = 0;             // accepted (see depth_map().stats() for more)
   uint64_t depth_frames_integrated = 0;  // passed the motion filter
   std::string last_error;
@@ -149,6 +156,8 @@ class WorldModel {
   std::optional<semantics::SemanticBeliefs> beliefs_;
   avs::v1::PlaceMap snapshot_;
   double last_refresh_s_ = -1e18;
+  double last_geometry_s_ = -1e18;  // the map parts' last refresh
+  mapping::Pose2 last_geometry_pose_;
   double last_correction_s_ = -1e18;
   mapping::Pose2 last_sent_;
   bool sent_any_ = false;
