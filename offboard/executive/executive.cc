@@ -444,7 +444,13 @@ SearchExecutive::Drive SearchExecutive::Unstick() {
 bool SearchExecutive::StillThere(int64_t placeholder_id) {
   env_->Sleep(2 * options_.world_poll_s);  // the place map refreshes every 0.5 s of robot time
   absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
-  return snap.ok() && FindPlaceholder(snap->place_map, placeholder_id) != nullptr;
+  if (!snap.ok()) return false;
+  const avs::v1::Placeholder* h = FindPlaceholder(snap->place_map, placeholder_id);
+  // A frontier that moved on as the robot came (its id kept: it is within the place map's
+  // match distance of where it was) is progress, not a dead end: only one whose approach
+  // point is still where the robot stands is.
+  return h != nullptr && std::hypot(h->pose().x() - snap->robot_x_m, h->pose().y() - snap->robot_y_m) <
+                             options_.frontier_stuck_m;
 }
 
 SearchExecutive::Drive SearchExecutive::LookAround() {

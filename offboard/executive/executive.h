@@ -109,6 +109,9 @@ struct ExecutiveOptions {
   double view_process_s = 5.0;   // pan/tilt, settle, capture, detect at a view
   double turn_rate_radps = 0.8;  // for travel times between views
   int look_around_turns = 3;     // CALCULATEVIEWS: turns of 2π / turns in place first
+  // EXPLORE: a placeholder still open after the robot reached it and looked around, its
+  // approach point still within this of the robot, leads nowhere and is dropped.
+  double frontier_stuck_m = 0.5;
   double world_poll_s = 0.5;     // during an action: cancel check and world update
   double wait_for_map_s = 20.0;  // at the start: wait this long for the first place
   int max_consecutive_failures = 4;
@@ -169,7 +172,8 @@ class SearchExecutive {
   Drive RunCommand(avs::v1::Command command, double timeout_s,
                    const std::function<bool(const WorldSnapshot&)>& poll, avs::v1::CommandResult* result);
   Drive LookAround();
-  // After a short wait for the place map: whether the placeholder is still on the map.
+  // After a short wait for the place map's next refresh: whether the placeholder is still
+  // open with its approach point within frontier_stuck_m of the robot.
   bool StillThere(int64_t placeholder_id);
   // `snap` must carry the costmap (reachability of the candidate views).
   absl::Status CalculateViews(int64_t room_id, const WorldSnapshot& snap);

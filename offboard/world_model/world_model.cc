@@ -43,7 +43,8 @@ absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, 
                                               std::optional<place_properties::PlaceClassifiers> classifiers) {
   if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
       !(options.place_map_max_period_s >= options.place_map_period_s) || !(options.correction_min_change_m >= 0) ||
-      !(options.place_map_min_motion_m >= 0) || !(options.place_map_min_turn_rad >= 0)) {
+      !(options.place_map_still_m >= 0) || !(options.place_map_still_rad >= 0) ||
+      !(options.place_map_settle_s >= 0)) {
     return absl::InvalidArgumentError(
         "world model options: periods must be > 0 (place_map_max_period_s >= place_map_period_s) and the minimum "
         "changes >= 0");
@@ -147,12 +148,15 @@ absl::Status WorldModel::Refresh(double stamp_s) {
   last_refresh_s_ = stamp_s;
   std::optional<mapping::Pose2> robot = mapper_.LatestX_map_base();
   if (!robot) return absl::FailedPreconditionError("no robot pose yet");
-  const double moved = std::hypot(robot->p.x - last_geometry_pose_.p.x, robot->p.y - last_geometry_pose_.p.y);
-  const double turned = std::abs(mapping::WrapAngle(robot->yaw_rad - last_geometry_pose_.yaw_rad));
-  if (stamp_s - last_geometry_s_ >= options_.place_map_max_period_s || moved >= options_.place_map_min_motion_m ||
-      turned >= options_.place_map_min_turn_rad) {
+  const double moved = std::hypot(robot->p.x - last_refresh_pose_.p.x, robot->p.y - last_refresh_pose_.p.y);
+  const double turned = std::abs(mapping::WrapAngle(robot->yaw_rad - last_refresh_pose_.yaw_rad));
+  last_refresh_pose_ = *robot;
+  const bool first = last_geometry_s_ < -1e17;
+  if (first || moved >= options_.place_map_still_m || turned >= options_.place_map_still_rad) still_since_s_ = stamp_s;
+  const double settled_at = still_since_s_ + options_.place_map_settle_s;
+  if (stamp_s < settled_at || last_geometry_s_ < settled_at ||
+      stamp_s - last_geometry_s_ >= options_.place_map_max_period_s) {
     last_geometry_s_ = stamp_s;
-    last_geometry_pose_ = *robot;
     AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap, mapping::Costmap::Build(mapper_.grid(), options_.costmap));
     absl::StatusOr<mapping::TravelCostMap> reach =
         mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});

@@ -50,12 +50,15 @@ struct WorldModelOptions {
   place_map::PlaceMapOptions place_map;
   // The place map and the beliefs are refreshed at most this often (robot time)...
   double place_map_period_s = 0.5;
-  // ... the map's parts (costmap, place map, room regions) only once the robot moved or turned
-  // this much since their last refresh, or place_map_max_period_s passed (a robot standing
-  // still to take views barely changes the grid); the beliefs at every refresh.
-  double place_map_min_motion_m = 0.1;
-  double place_map_min_turn_rad = 0.15;
-  double place_map_max_period_s = 2.0;
+  // ... the map's parts (costmap, place map, room regions) too, except while the robot stands
+  // still (moved less than place_map_still_m and turned less than place_map_still_rad between
+  // refreshes): once it stood place_map_settle_s and they were refreshed after that, they are
+  // refreshed only every place_map_max_period_s until it moves (a robot taking views barely
+  // changes the grid). The beliefs are refreshed every time.
+  double place_map_still_m = 0.02;
+  double place_map_still_rad = 0.02;
+  double place_map_settle_s = 1.0;
+  double place_map_max_period_s = 3.0;
   // A map→odom correction goes to the robot when it moved this much since the last one sent...
   double correction_min_change_m = 0.02;
   // ... and at most this often.
@@ -157,7 +160,8 @@ class WorldModel {
   avs::v1::PlaceMap snapshot_;
   double last_refresh_s_ = -1e18;
   double last_geometry_s_ = -1e18;  // the map parts' last refresh
-  mapping::Pose2 last_geometry_pose_;
+  double still_since_s_ = -1e18;    // the robot stood still since (see place_map_still_m)
+  mapping::Pose2 last_refresh_pose_;
   double last_correction_s_ = -1e18;
   mapping::Pose2 last_sent_;
   bool sent_any_ = false;
