@@ -282,6 +282,31 @@ absl::StatusOr<WorldSnapshot> SearchExecutive::WaitForMap() {
       absl::StrCat("the robot's place map has no place after ", options_.wait_for_map_s, " s (", last.message(), ")"));
 }
 
+void SearchExecutive::NoteExplore(const avs::v1::Placeholder& h) {
+  for (ExploreSite& site : explore_sites_) {
+    if (std::hypot(site.x - h.pose().x(), site.y - h.pose().y()) < options_.explore_location_m) {
+      std::vector<uint64_t>& ids = site.placeholder_ids;
+      if (std::find(ids.begin(), ids.end(), h.id()) == ids.end()) ids.push_back(h.id());
+      return;
+    }
+  }
+  explore_sites_.push_back({h.pose().x(), h.pose().y(), {h.id()}});
+}
+
+std::vector<int64_t> SearchExecutive::ExcludedPlaceholders(const avs::v1::PlaceMap& map) const {
+  std::vector<int64_t> out = abandoned_placeholders_;
+  for (const avs::v1::Placeholder& h : map.placeholders()) {
+    for (const ExploreSite& site : explore_sites_) {
+      if (static_cast<int>(site.placeholder_ids.size()) >= options_.explore_attempts_per_location &&
+          std::hypot(site.x - h.pose().x(), site.y - h.pose().y()) < options_.explore_location_m) {
+        out.push_back(static_cast<int64_t>(h.id()));
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 absl::StatusOr<planner::ObjectSearchWorld> SearchExecutive::BuildWorld(const WorldSnapshot& snap) const {
   SearchWorldInput in;
   in.place_map = &snap.place_map;
@@ -290,7 +315,8 @@ absl::StatusOr<planner::ObjectSearchWorld> SearchExecutive::BuildWorld(const Wor
   in.robot_x_m = snap.robot_x_m;
   in.robot_y_m = snap.robot_y_m;
   in.rooms = &rooms_;
-  in.excluded_placeholders = &abandoned_placeholders_;
+  const std::vector<int64_t> excluded = ExcludedPlaceholders(snap.place_map);
+  in.excluded_placeholders = &excluded;
   SearchWorldOptions o = options_.world;
   o.uniform_categories = o.uniform_categories || search_.method() == avs::v1::SEARCH_METHOD_UNINFORMED;
   return BuildSearchWorld(in, o);
@@ -691,6 +717,7 @@ SearchOutcome SearchExecutive::RunInformed() {
       case planner::SearchActionType::kExplore: {
         const avs::v1::Placeholder* h = FindPlaceholder(now->place_map, action.placeholder_id);
         if (h == nullptr) break;
+        NoteExplore(*h);
         const Drive d = DriveTo(h->pose().x(), h->pose().y(), std::nullopt, poll);
         ok = d == Drive::kReached;
         preempted = d == Drive::kPreempted;
@@ -770,8 +797,9 @@ SearchOutcome SearchExecutive::ExploreLoop(const std::string& name,
     if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
     // Then the nearest placeholder (straight-line distance: no semantics, no travel model).
     double best = 0;
-    const avs::v1::Placeholder* next = NearestPlaceholder(*snap, abandoned_placeholders_, &best);
+    const avs::v1::Placeholder* next = NearestPlaceholder(*snap, ExcludedPlaceholders(snap->place_map), &best);
     if (next == nullptr) return Finish(avs::v1::SEARCH_STATE_EXHAUSTED, "no placeholder left");
+    NoteExplore(*next);
     const int64_t id = static_cast<int64_t>(next->id());
     EmitNote(absl::StrFormat("%s: exploring the nearest placeholder %d (%.1f m)", name, id, best));
     EmitAction(avs::v1::ACTION_TYPE_EXPLORE, static_cast<uint64_t>(id), 0, avs::v1::COMMAND_OUTCOME_UNSPECIFIED);

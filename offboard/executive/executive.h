@@ -112,6 +112,12 @@ struct ExecutiveOptions {
   // EXPLORE: a placeholder still open after the robot reached it and looked around, its
   // approach point still within this of the robot, leads nowhere and is dropped.
   double frontier_stuck_m = 0.5;
+  // A frontier whose placeholder comes back with a new id after the robot went for it (its
+  // reachability flips with the robot's side of a passage the costmap calls too narrow) is
+  // gone for at most this many distinct placeholders explored within explore_location_m of
+  // one another; then placeholders there are left out (no livelock between two places).
+  int explore_attempts_per_location = 3;
+  double explore_location_m = 1.0;
   double world_poll_s = 0.5;     // during an action: cancel check and world update
   double wait_for_map_s = 20.0;  // at the start: wait this long for the first place
   int max_consecutive_failures = 4;
@@ -202,6 +208,15 @@ class SearchExecutive {
   std::map<int64_t, RoomRecord> rooms_;
   std::map<int64_t, RoomViews> room_views_;
   std::vector<int64_t> abandoned_placeholders_;
+  // Where EXPLOREs went (placeholder approach points) and how often (explore_location_m).
+  struct ExploreSite {
+    double x = 0, y = 0;
+    std::vector<uint64_t> placeholder_ids;  // distinct placeholders explored there
+  };
+  std::vector<ExploreSite> explore_sites_;
+  void NoteExplore(const avs::v1::Placeholder& h);
+  // abandoned_placeholders_ and the placeholders of `map` at sites explored too often.
+  std::vector<int64_t> ExcludedPlaceholders(const avs::v1::PlaceMap& map) const;
   uint64_t last_beliefs_revision_ = 0;
   double last_x_ = 0, last_y_ = 0;
   bool have_last_ = false;

@@ -8,6 +8,7 @@
 #include "onboard/app/camera_rig.h"
 #include "onboard/common/proto_checks.h"
 #include "onboard/common/status_macros.h"
+#include "onboard/perception/appearance.h"
 #include "onboard/perception/telemetry_proto.h"
 
 namespace avs::bench {
@@ -165,6 +166,15 @@ absl::Status BenchRobot::Init() {
   period_s_ = 1.0 / cc.rate_hz;
   odometry_period_s_ = 1.0 / config_.link.telemetry_rate_hz;
   depth_period_s_ = 1.0 / config_.perception.depth_telemetry_rate_hz;
+  if (config_.cameras.rgb.rate_hz > 0) rgb_period_s_ = 1.0 / config_.cameras.rgb.rate_hz;
+  if (rgb_period_s_ > 0 && config_.perception.landmark_rate_hz > 0 && !options_.landmark_labels.empty()) {
+    for (const std::string& label : options_.landmark_labels) {
+      if (std::find(labels_.begin(), labels_.end(), label) == labels_.end()) {
+        return absl::InvalidArgumentError(absl::StrCat("landmark label '", label, "' is not one of the detector's"));
+      }
+    }
+    landmark_period_s_ = 1.0 / config_.perception.landmark_rate_hz;
+  }
 
   base_ = std::make_unique<app::SimBase>(config_, world_);
   laser_ = std::make_unique<SyncLaser>(config_, world_, base_.get(), &profile_->laser_s);
@@ -330,6 +340,10 @@ void BenchRobot::Step(const TelemetrySink& sink) {
     next_depth_s_ = std::max(next_depth_s_ + depth_period_s_, t_s_);
     StreamDepth(sink);
   }
+  if (rgb_period_s_ > 0 && t_s_ + 1e-9 >= next_rgb_s_) {
+    next_rgb_s_ = std::max(next_rgb_s_ + rgb_period_s_, t_s_);
+    StreamRgb(sink);
+  }
 
   // PROCESSVIEW: a capture the loop asked for, and the answer once it is due.
   control::CaptureRequest request;
@@ -369,6 +383,8 @@ void BenchRobot::StreamDepth(const TelemetrySink& sink) {
       return;
     }
   }
+  last_depth_ = points;
+  last_depth_s_ = t_s_;
   // The sensor pose in odom from the loop's odometry now (the robot's pipeline
   // reads its pose history at the frame's stamp, which is now).
   const control::Pose2& odom = loop_->pose_odom();
@@ -376,6 +392,61 @@ void BenchRobot::StreamDepth(const TelemetrySink& sink) {
                                               sim::Pose2{{odom.x, odom.y}, odom.yaw},
                                               depth_stream_->options().range_max_m),
           sink);
+}
+
+void BenchRobot::StreamRgb(const TelemetrySink& sink) {
+  const sim::Pose2 X_world = X_world_base();
+  double pan = 0, tilt = 0;
+  pan_tilt_->Angles(&pan, &tilt);
+  cv::Mat bgr;
+  {
+    ScopedWallTimer timer(&profile_->render_s);
+    if (!rgb_->Capture(*renderer_, *world_, X_world, pan, app::ToSimTilt(tilt), &bgr).ok()) {
+      ++camera_errors_;
+      return;
+    }
+  }
+  ScopedWallTimer timer(&profile_->detector_s);
+  const control::Pose2 odom = loop_->pose_odom();
+  const int64_t stamp_ns = static_cast<int64_t>(std::llround((options_.robot_clock_t0_s + t_s_) * 1e9));
+  absl::StatusOr<perception::AppearanceDescriptor> appearance = perception::ComputeAppearanceDescriptor(bgr);
+  if (appearance.ok()) {
+    avs::v1::Pose2D pose;
+    pose.set_x(odom.x);
+    pose.set_y(odom.y);
+    pose.set_yaw(odom.yaw);
+    avs::v1::Telemetry t;
+    *t.mutable_appearance() = perception::AppearanceToProto(*appearance, stamp_ns, pose);
+    Publish(std::move(t), sink);
+  }
+  // Landmarks, at their rate and never while a view waits for its detections.
+  if (landmark_period_s_ <= 0 || pending_view_ || t_s_ + 1e-9 < next_landmark_s_) return;
+  next_landmark_s_ = std::max(next_landmark_s_ + landmark_period_s_, t_s_);
+  const perception::CameraIntrinsics K = app::RgbIntrinsics(config_.cameras.rgb);
+  const perception::Rigid3 X_base_rgb = app::X_base_rgb_optical(config_.cameras.pan_tilt, pan, tilt);
+  cv::Mat depth;
+  if (t_s_ - last_depth_s_ <= 0.15) {
+    const perception::Rigid3 X_base_depth = app::X_base_depth_optical(config_.cameras.depth);
+    const double spacing_px = depth_stream_->options().point_stride_px * K.fx /
+                              app::DepthIntrinsics(config_.cameras.depth).fx;
+    const int splat_px = std::clamp(static_cast<int>(std::ceil(0.5 * spacing_px)), 0, 16);
+    absl::StatusOr<cv::Mat> registered = perception::RegisterDepthPoints(
+        last_depth_.xyz_optical_m, X_base_rgb.Inverse() * X_base_depth, K, splat_px);
+    if (registered.ok()) depth = *std::move(registered);
+  }
+  perception::DetectionResult result;
+  result.stamp_ns = stamp_ns;
+  result.frame_id = "odom";
+  absl::StatusOr<std::vector<perception::Detection>> detections =
+      detector_->Detect(bgr, depth, K, perception::LabelSelection::Of(options_.landmark_labels));
+  if (!detections.ok()) return;
+  result.detections = *std::move(detections);
+  perception::LocateInFrame(app::Lift(odom) * X_base_rgb, &result.detections);
+  for (avs::v1::Detection& d : perception::DetectionsToProto(result)) {
+    avs::v1::Telemetry t;
+    *t.mutable_detection() = std::move(d);
+    Publish(std::move(t), sink);
+  }
 }
 
 void BenchRobot::ProcessCapture(const control::CaptureRequest& request) {

@@ -26,8 +26,12 @@
 //     link.telemetry_rate_hz, scans and depth frames as telemetry messages with
 //     stamps on the robot clock (robot_clock_t0_s + simulated time); command
 //     results with the view's detections.
-// Not modelled: the RGB stream (appearance descriptors and JPEGs; the world
-// model uses neither today), landmark detection while driving, link latency.
+//   - the RGB stream at cameras.rgb.rate_hz, as app::PerceptionPipeline handles it:
+//     an appearance descriptor per frame (the place classifiers' appearance
+//     evidence), and at perception.landmark_rate_hz (not while a view is pending)
+//     the detector for the landmark labels on it, with the depth stream's frame
+//     when it is at most 0.15 s old, detections sent in the odom frame.
+// Not modelled: JPEG images (the world model does not use them), link latency.
 //
 // Thread-safety: none; one trial, one thread.
 #pragma once
@@ -62,6 +66,9 @@ struct BenchRobotOptions {
   double robot_clock_t0_s = 1.7e9;
   // From the capture to the detections (the detector's time on the robot's CPU).
   double view_processing_s = 0.1;
+  // Landmark objects looked for on the RGB stream while driving (app::LandmarkLabels of
+  // the robot config and its model library); empty: none.
+  std::vector<std::string> landmark_labels;
 };
 
 class BenchRobot {
@@ -113,6 +120,7 @@ class BenchRobot {
              TrialProfile* profile);
   absl::Status Init();
   void StreamDepth(const TelemetrySink& sink);
+  void StreamRgb(const TelemetrySink& sink);
   void ProcessCapture(const onboard::control::CaptureRequest& request);
   absl::StatusOr<std::vector<avs::v1::Detection>> DetectAtView(const onboard::control::CaptureRequest& request);
   void Publish(avs::v1::Telemetry telemetry, const TelemetrySink& sink);
@@ -145,6 +153,13 @@ class BenchRobot {
   double t_s_ = 0;
   double next_depth_s_ = 0;
   double depth_period_s_ = 0;
+  double next_rgb_s_ = 0;
+  double rgb_period_s_ = 0;  // 0: no stream
+  double next_landmark_s_ = 0;
+  double landmark_period_s_ = 0;  // 0: no landmark detection
+  // The depth stream's last frame, for landmark detections on the RGB stream.
+  sim::render::DepthPoints last_depth_;
+  double last_depth_s_ = -1e9;
   double last_odometry_s_ = -1e9;
   double odometry_period_s_ = 0.05;
   onboard::control::Pose2 odom_in_map_{};  // the latest correction (pose of odom in map)

@@ -136,6 +136,53 @@ TEST_F(BenchRobotTest, TimeAdvancesOnlyInsideWaitResultAndSleep) {
   EXPECT_GT(model_->stats().depth_frames, 50u);
 }
 
+// The RGB stream, as avs-onboard's perception pipeline sends it: an appearance descriptor per
+// frame (cameras.rgb.rate_hz) and, at the landmark rate, detections of the landmark objects
+// in the odom frame. Standing in the kitchen facing the counter, the robot reports a
+// landmark where the world has one of that label.
+TEST_F(BenchRobotTest, StreamsAppearanceAndLandmarksSeenWhileStanding) {
+  Start(sim::Pose2{{7.0, 1.4}, std::atan2(-1.1, -1.0)});
+  ASSERT_FALSE(resources_->bench_robot.landmark_labels.empty());
+  // Trial resources carry the landmark labels; the fixture's robot was made without them.
+  onboard::app::RobotConfig config = resources_->robot;
+  config.sim.has_start = true;
+  config.sim.start = {start_.p.x, start_.p.y, start_.yaw_rad};
+  absl::StatusOr<std::unique_ptr<BenchRobot>> robot =
+      BenchRobot::Create(config, world_.get(), resources_->detector, resources_->bench_robot, &profile_);
+  ASSERT_TRUE(robot.ok()) << robot.status();
+  int appearance = 0;
+  std::vector<avs::v1::Detection> landmarks;
+  const double seconds = 10.0;
+  const int cycles = static_cast<int>(seconds * resources_->robot.control.rate_hz);
+  for (int i = 0; i < cycles; ++i) {
+    (*robot)->Step([&](const avs::v1::Telemetry& t) {
+      if (t.has_appearance()) ++appearance;
+      if (t.has_detection()) landmarks.push_back(t.detection());
+    });
+  }
+  const double rgb_hz = resources_->robot.cameras.rgb.rate_hz;
+  EXPECT_NEAR(appearance, seconds * rgb_hz, 1.5);
+  ASSERT_FALSE(landmarks.empty()) << "no landmark seen facing the kitchen counter";
+  int matched = 0;
+  for (const avs::v1::Detection& d : landmarks) {
+    EXPECT_EQ(d.header().frame_id(), "odom");
+    EXPECT_NE(std::find(resources_->bench_robot.landmark_labels.begin(), resources_->bench_robot.landmark_labels.end(),
+                        d.label()),
+              resources_->bench_robot.landmark_labels.end());
+    // odom = the start pose's frame: back to the world.
+    const double c = std::cos(start_.yaw_rad), s = std::sin(start_.yaw_rad);
+    const double wx = start_.p.x + c * d.position().x() - s * d.position().y();
+    const double wy = start_.p.y + s * d.position().x() + c * d.position().y();
+    for (const sim::Object& o : world_->objects()) {
+      if (sim::Name(o.label) == d.label() && std::hypot(o.X_map_object.p.x - wx, o.X_map_object.p.y - wy) < 0.5) {
+        ++matched;
+        break;
+      }
+    }
+  }
+  EXPECT_EQ(matched, static_cast<int>(landmarks.size())) << "every landmark detection is near a true one";
+}
+
 TEST_F(BenchRobotTest, RejectsWhatTheLinkRejects) {
   Start(sim::Pose2{{1.0, 5.0}, 0.0});
   env_->Sleep(0.5);

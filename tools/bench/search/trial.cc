@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "onboard/app/perception_pipeline.h"
 #include "onboard/perception/object_models.h"
 #include "tools/bench/search/json.h"
 
@@ -89,6 +90,10 @@ absl::StatusOr<TrialResources> LoadTrialResources(const std::string& robot_confi
                         absl::StrCat(robot_config_path, ": perception: ", detector.status().message()));
   }
   res.detector = std::move(*detector);
+  // Landmarks on the RGB stream, as avs-onboard looks for them.
+  absl::StatusOr<std::vector<std::string>> landmarks = onboard::app::LandmarkLabels(res.robot, *models);
+  if (!landmarks.ok()) return landmarks.status();
+  res.bench_robot.landmark_labels = *std::move(landmarks);
   absl::StatusOr<offboard::knowledge::Knowledge> knowledge =
       offboard::knowledge::LoadKnowledge(commonsense_path, learned_path);
   if (!knowledge.ok()) return knowledge.status();
