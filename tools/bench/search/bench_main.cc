@@ -2,6 +2,7 @@
 // §8) — methods × worlds × targets × start poses × placements × map modes, in
 // parallel, the same episodes for every method — writing one JSON line per
 // trial and a summary (JSON and markdown).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "onboard/common/flags.h"
 #include "opencv2/core.hpp"
 #include "tools/bench/search/experiment.h"
+#include "tools/bench/search/figures.h"
 #include "tools/bench/search/json.h"
 #include "tools/bench/search/profile.h"
 #include "tools/bench/search/summary.h"
@@ -41,10 +43,10 @@ const std::map<std::string, Preset>& Presets() {
   static const std::map<std::string, Preset> presets = {
       // A smoke test of every method on the paper's small floor (Fig. 11): one
       // cereal-box episode each.
-      {"quick", {"informed,uninformed,frontier", "three_rooms", "cereal_box", 1, 1, 900}},
+      {"quick", {"informed,uninformed,frontier,oracle", "three_rooms", "cereal_box", 1, 1, 900}},
       // The paper's protocol (§VIII-B): cas_floor from the corridor's west end,
       // 12 placements of each of the three targets = 36 trials per method.
-      {"paper", {"informed,uninformed,frontier", "cas_floor", "cereal_box,stapler,mug", 1, 12, 3600}},
+      {"paper", {"informed,uninformed,frontier,oracle", "cas_floor", "cereal_box,stapler,mug", 1, 12, 3600}},
   };
   return presets;
 }
@@ -64,6 +66,39 @@ int Usage(const std::string& message) {
 
 std::string Now(double t_s) { return absl::StrFormat("%7.1f s", t_s); }
 
+// bars.{svg,png} from the summary; per world, the first episode's trajectories
+// (trajectories.{svg,png}, or trajectories_WORLD.{svg,png} with several worlds).
+// False (and a message) if a figure could not be written.
+bool WriteFigures(const std::vector<TrialResult>& results, const std::vector<GroupSummary>& groups,
+                  const ExperimentSpec& spec, const std::string& preset, const std::string& out_dir) {
+  std::vector<std::string> written;
+  bool ok = true;
+  auto report = [&](const absl::Status& s, const std::string& stem) {
+    if (s.ok()) {
+      written.push_back(stem + ".svg/.png");
+    } else {
+      std::cerr << "avs-bench: figure " << stem << ": " << s.message() << "\n";
+      ok = false;
+    }
+  };
+  std::string worlds;
+  for (const WorldEntry& w : spec.worlds) worlds += (worlds.empty() ? "" : ", ") + w.name;
+  report(WriteSummaryBars(groups, absl::StrCat("avs-bench ", preset, ": ", worlds), out_dir + "/bars"),
+         out_dir + "/bars");
+  for (const WorldEntry& w : spec.worlds) {
+    const auto first = std::find_if(results.begin(), results.end(), [&](const TrialResult& r) { return r.spec.world == w.name; });
+    if (first == results.end()) continue;
+    const std::string stem = out_dir + (spec.worlds.size() == 1 ? "/trajectories" : "/trajectories_" + w.name);
+    report(WriteEpisodeTrajectories(results, static_cast<size_t>(first - results.begin()), stem), stem);
+  }
+  if (!written.empty()) {
+    std::cerr << "avs-bench: figures ";
+    for (size_t i = 0; i < written.size(); ++i) std::cerr << (i > 0 ? ", " : "") << written[i];
+    std::cerr << "\n";
+  }
+  return ok;
+}
+
 int Run(int argc, char** argv) {
   std::string preset_name = "quick", methods, worlds, targets, map_modes = "unknown";
   std::string out_dir = "build/bench/search", json_path, summary_json_path, summary_md_path;
@@ -76,7 +111,7 @@ int Run(int argc, char** argv) {
   double reward_s = kBenchRewardS;
   double costmap_radius_m = offboard::mapping::CostmapOptions{}.robot_radius_m;
   double place_map_period_s = offboard::world_model::WorldModelOptions{}.place_map_period_s;
-  bool verbose = false, dry_run = false;
+  bool verbose = false, dry_run = false, plots = true;
   common::FlagParser flags(
       "avs-bench", "avs-bench [--preset quick|paper] [flags]",
       "Runs whole object searches in-process on simulated time: the robot's control loop, CAN drives,\n"
@@ -84,11 +119,15 @@ int Run(int argc, char** argv) {
       "are methods x worlds x targets x start poses x placements x map modes; every method runs the same\n"
       "start poses and target placements (the paper's rules: cereal_box in kitchens, stapler in offices or\n"
       "meeting rooms, mug in any room but a corridor). Writes one JSON line per trial (--json) and a summary\n"
-      "per method and map mode (--summary-json, --summary-md; the table is printed too). Flags given\n"
-      "override the preset's. Exit codes: 0 ok, 1 a trial could not run, 2 bad usage, config or world.");
+      "per method and map mode (--summary-json, --summary-md; the table is printed too), and figures as SVG and\n"
+      "PNG into --out: bars (mean trajectory length and search time with 95% intervals per method and map mode)\n"
+      "and trajectories (one episode's true paths per method over the floor plan; trajectories_WORLD with\n"
+      "several worlds). Flags given override the preset's. Exit codes: 0 ok, 1 a trial could not run or a\n"
+      "figure could not be written, 2 bad usage, config or world.");
   flags.AddString("preset", &preset_name, "quick (three_rooms, one cereal-box episode per method) | paper (cas_floor, "
                                           "3 targets x 12 placements = 36 trials per method)");
-  flags.AddString("methods", &methods, "comma-separated: informed, uninformed, frontier");
+  flags.AddString("methods", &methods,
+                  "comma-separated: " + MethodNames() + " (oracle: the shortest path to a view of the target, the lower bound)");
   flags.AddString("worlds", &worlds, "comma-separated world names (tools/sim/worlds/NAME.yaml) or .yaml paths");
   flags.AddString("targets", &targets, "comma-separated target labels: cereal_box, stapler, mug");
   flags.AddInt("starts", &starts, "start poses per world (the first is the world's robot.start)");
@@ -97,7 +136,7 @@ int Run(int argc, char** argv) {
   flags.AddInt("seed", &seed, "base seed of placements, start poses and simulator noise");
   flags.AddDouble("time-limit-s", &time_limit_s, "per-trial limit in simulated seconds");
   flags.AddInt("jobs", &jobs, "trials run in parallel (default: number of cores)");
-  flags.AddString("out", &out_dir, "directory for trials.jsonl, summary.json and summary.md");
+  flags.AddString("out", &out_dir, "directory for trials.jsonl, summary.json, summary.md and the figures");
   flags.AddString("json", &json_path, "the per-trial JSON lines (default OUT/trials.jsonl)");
   flags.AddString("summary-json", &summary_json_path, "the summary as JSON (default OUT/summary.json)");
   flags.AddString("summary-md", &summary_md_path, "the summary as markdown (default OUT/summary.md)");
@@ -113,6 +152,7 @@ int Run(int argc, char** argv) {
                   "how often (robot time) the server refreshes the place map and beliefs; the server's default");
   flags.AddBool("verbose", &verbose, "print every decision and action of every trial to stderr");
   flags.AddBool("dry-run", &dry_run, "print the planned trials and exit");
+  flags.AddBool("plots", &plots, "write the figures (bars, trajectories; .svg and .png) into --out");
   int exit_code = 0;
   if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
 
@@ -145,7 +185,7 @@ int Run(int argc, char** argv) {
   spec.time_limit_s = time_limit_s;
   for (const std::string& m : SplitList(methods)) {
     const std::optional<Method> method = ParseMethod(m);
-    if (!method) return Usage("--methods: unknown method '" + m + "' (informed, uninformed, frontier)");
+    if (!method) return Usage("--methods: unknown method '" + m + "' (" + MethodNames() + ")");
     spec.methods.push_back(*method);
   }
   spec.map_modes.clear();
@@ -190,7 +230,7 @@ int Run(int argc, char** argv) {
   if (json_path.empty()) json_path = out_dir + "/trials.jsonl";
   if (summary_json_path.empty()) summary_json_path = out_dir + "/summary.json";
   if (summary_md_path.empty()) summary_md_path = out_dir + "/summary.md";
-  if (!flags.WasSet("json") || !flags.WasSet("summary-json") || !flags.WasSet("summary-md")) {
+  if (plots || !flags.WasSet("json") || !flags.WasSet("summary-json") || !flags.WasSet("summary-md")) {
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) return Usage("--out: cannot create " + out_dir + ": " + ec.message());
@@ -293,6 +333,7 @@ int Run(int argc, char** argv) {
     std::cerr << "avs-bench: writing the results failed\n";
     return 1;
   }
+  if (plots && !WriteFigures(results, groups, spec, preset_name, out_dir)) return 1;
   return any_error ? 1 : 0;
 }
 

@@ -39,7 +39,7 @@ TEST(BenchMainTest, Help) {
   const Result r = Bench({"--help"});
   EXPECT_EQ(r.code, 0);
   for (const char* flag : {"--preset", "--methods", "--worlds", "--targets", "--starts", "--placements", "--map-modes",
-                           "--jobs", "--time-limit-s", "--json"}) {
+                           "--jobs", "--time-limit-s", "--json", "--plots"}) {
     EXPECT_THAT(r.out, HasSubstr(flag));
   }
 }
@@ -47,11 +47,12 @@ TEST(BenchMainTest, Help) {
 TEST(BenchMainTest, PresetPlans) {
   const Result quick = Bench({"--preset", "quick", "--dry-run"});
   EXPECT_EQ(quick.code, 0) << quick.err;
-  EXPECT_EQ(Lines(quick.out), 3);  // one episode, three methods
+  EXPECT_EQ(Lines(quick.out), 4);  // one episode, four methods
+  EXPECT_THAT(quick.out, HasSubstr("oracle"));
   EXPECT_THAT(quick.out, HasSubstr("three_rooms"));
   const Result paper = Bench({"--preset", "paper", "--dry-run"});
   EXPECT_EQ(paper.code, 0) << paper.err;
-  EXPECT_EQ(Lines(paper.out), 108);  // 3 targets x 12 placements x 3 methods
+  EXPECT_EQ(Lines(paper.out), 144);  // 3 targets x 12 placements x 4 methods
   EXPECT_THAT(paper.out, HasSubstr("cas_floor"));
   // Flags override the preset.
   const Result custom = Bench({"--preset", "paper", "--methods", "informed", "--targets", "mug", "--starts", "2",
@@ -67,7 +68,7 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
   };
   const std::vector<Case> cases = {
       {{"--preset", "huge"}, "--preset: unknown preset 'huge'"},
-      {{"--methods", "informed,oracle"}, "--methods: unknown method 'oracle'"},
+      {{"--methods", "informed,greedy"}, "--methods: unknown method 'greedy' (informed, uninformed, frontier, oracle)"},
       {{"--targets", "monitor"}, "--targets: 'monitor' is not a search target"},
       {{"--map-modes", "known"}, "--map-modes: 'known' is not available yet"},
       {{"--map-modes", "foggy"}, "--map-modes: unknown map mode 'foggy'"},
@@ -86,6 +87,31 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
     EXPECT_EQ(r.code, 2) << c.args[0] << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args[0];
   }
+}
+
+// A real (short) run: the oracle on the quick preset's episode writes its JSON
+// line, the summary and the figures.
+TEST(BenchMainTest, OracleRunWritesResultsAndFigures) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const Result r = Bench({"--preset", "quick", "--methods", "oracle", "--jobs", "1", "--out", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string trials = avs::testing::ReadFile(dir + "/trials.jsonl");
+  EXPECT_EQ(Lines(trials), 1);
+  EXPECT_THAT(trials, HasSubstr("\"method\":\"oracle\""));
+  EXPECT_THAT(trials, HasSubstr("\"outcome\":\"FOUND\""));
+  EXPECT_THAT(trials, HasSubstr("\"trajectory\":[["));
+  EXPECT_THAT(avs::testing::ReadFile(dir + "/summary.json"), HasSubstr("\"method\":\"oracle\""));
+  EXPECT_THAT(r.out, HasSubstr("| oracle | unknown | 1 | 1/1"));
+  for (const char* f : {"bars.svg", "bars.png", "trajectories.svg", "trajectories.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+    EXPECT_GT(std::filesystem::file_size(dir + "/" + f), 1000u) << f;
+  }
+  EXPECT_THAT(avs::testing::ReadFile(dir + "/trajectories.svg"), HasSubstr("class=\"path\""));
+  const Result no_plots = Bench({"--preset", "quick", "--methods", "oracle", "--no-plots", "--out", dir + "/np"});
+  ASSERT_EQ(no_plots.code, 0) << no_plots.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/np/trials.jsonl"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/np/bars.svg"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(BenchMainTest, BadFilesNameTheFileAndExit2) {

@@ -138,6 +138,9 @@ absl::StatusOr<std::unique_ptr<BenchRobot>> BenchRobot::Create(
   if (!(options.view_processing_s >= 0) || !std::isfinite(options.view_processing_s)) {
     return absl::InvalidArgumentError("bench robot: view_processing_s must be finite and >= 0");
   }
+  if (!(options.path_sample_m > 0) || !std::isfinite(options.path_sample_m)) {
+    return absl::InvalidArgumentError("bench robot: path_sample_m must be finite and > 0");
+  }
   app::RobotConfig c = config;
   c.can.transport = onboard::hal::CanTransport::kInProcess;  // the drives run here, stepped by the loop
   c.record = false;
@@ -210,8 +213,23 @@ absl::Status BenchRobot::Init() {
 
 sim::Pose2 BenchRobot::X_world_base() const {
   const std::optional<control::PoseHistory::Sample> p = base_->true_poses().Latest();
-  if (!p) return world_->robot_start();
+  if (!p) {  // before the first cycle: where the body was put
+    if (!config_.sim.has_start) return world_->robot_start();
+    return sim::Pose2{{config_.sim.start[0], config_.sim.start[1]}, config_.sim.start[2]};
+  }
   return sim::Pose2{{p->pose.x, p->pose.y}, p->pose.yaw};
+}
+
+std::vector<sim::Vec2> BenchRobot::true_path() const {
+  std::vector<sim::Vec2> path = path_;
+  const sim::Vec2 now = X_world_base().p;
+  if (path.empty() || std::hypot(now.x - path.back().x, now.y - path.back().y) > 1e-6) path.push_back(now);
+  return path;
+}
+
+sim::Pose2 BenchRobot::X_odom_base() const {
+  const control::Pose2& odom = loop_->pose_odom();
+  return sim::Pose2{{odom.x, odom.y}, odom.yaw};
 }
 
 void BenchRobot::SetMapToOdom(const avs::v1::Transform2D& map_to_odom) { odom_in_map_ = FromProto(map_to_odom); }
@@ -319,6 +337,9 @@ void BenchRobot::Step(const TelemetrySink& sink) {
   const sim::Pose2 X_world = X_world_base();
   if (last_true_pose_) distance_m_ += std::hypot(X_world.p.x - last_true_pose_->p.x, X_world.p.y - last_true_pose_->p.y);
   last_true_pose_ = X_world;
+  if (path_.empty() || std::hypot(X_world.p.x - path_.back().x, X_world.p.y - path_.back().y) >= options_.path_sample_m) {
+    path_.push_back(X_world.p);
+  }
 
   // Odometry at the link's telemetry rate, then the scan of this cycle, then depth.
   control::StatusSample sample;
@@ -336,11 +357,11 @@ void BenchRobot::Step(const TelemetrySink& sink) {
   if (const sim::LaserScan* scan = laser_->TakeFresh()) {
     Publish(sim_telemetry::LaserScanTelemetry(stamp, *scan), sink);
   }
-  if (t_s_ + 1e-9 >= next_depth_s_) {
+  if (options_.stream_depth && t_s_ + 1e-9 >= next_depth_s_) {
     next_depth_s_ = std::max(next_depth_s_ + depth_period_s_, t_s_);
     StreamDepth(sink);
   }
-  if (rgb_period_s_ > 0 && t_s_ + 1e-9 >= next_rgb_s_) {
+  if (options_.stream_rgb && rgb_period_s_ > 0 && t_s_ + 1e-9 >= next_rgb_s_) {
     next_rgb_s_ = std::max(next_rgb_s_ + rgb_period_s_, t_s_);
     StreamRgb(sink);
   }

@@ -69,6 +69,15 @@ struct BenchRobotOptions {
   // Landmark objects looked for on the RGB stream while driving (app::LandmarkLabels of
   // the robot config and its model library); empty: none.
   std::vector<std::string> landmark_labels;
+  // Render and send the depth stream (DepthPoints telemetry). Off only where no
+  // server consumes it (the oracle baseline); PROCESSVIEW captures are rendered
+  // either way.
+  bool stream_depth = true;
+  // The same for the RGB stream (appearance descriptors, landmark detections).
+  bool stream_rgb = true;
+  // The true path is kept as a polyline with a vertex every this many metres of
+  // travel (true_path()).
+  double path_sample_m = 0.1;
 };
 
 class BenchRobot {
@@ -107,6 +116,11 @@ class BenchRobot {
   // Ground truth: the body's pose in the world, its path length, collisions.
   sim::Pose2 X_world_base() const;
   double distance_travelled_m() const { return distance_m_; }
+  // The body's true path in the world frame: the start, a vertex each
+  // options.path_sample_m of travel, and the current position.
+  std::vector<sim::Vec2> true_path() const;
+  // The robot's own odometry (base_link in odom) after the latest cycle.
+  sim::Pose2 X_odom_base() const;
   uint64_t collisions() const { return base_->collisions(); }
   uint64_t views_captured() const { return views_captured_; }
   // Depth frames and views the cameras or the detector failed on (a view that
@@ -177,6 +191,7 @@ class BenchRobot {
   uint64_t sequence_ = 1;
   double distance_m_ = 0;
   std::optional<sim::Pose2> last_true_pose_;
+  std::vector<sim::Vec2> path_;  // vertices of true_path() but the current position
 };
 
 }  // namespace avs::bench

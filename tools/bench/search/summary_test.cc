@@ -139,6 +139,8 @@ TEST(BenchSummaryTest, TrialJsonLineHasTheDesignFields) {
   EXPECT_EQ(f.at("target").string_value(), "mug");
   EXPECT_EQ(f.at("map").string_value(), "unknown");
   EXPECT_DOUBLE_EQ(f.at("seed").number_value(), 123);
+  r.spec.seed = ~uint64_t{0};  // episode seeds use all 64 bits: never written negative
+  EXPECT_THAT(TrialJsonLine(r), HasSubstr("\"seed\":18446744073709551615,"));
   EXPECT_TRUE(f.at("found").bool_value());
   EXPECT_DOUBLE_EQ(f.at("trajectory_m").number_value(), 42.5);
   EXPECT_DOUBLE_EQ(f.at("time_s").number_value(), 600);

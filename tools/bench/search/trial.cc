@@ -1,10 +1,14 @@
 #include "tools/bench/search/trial.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "onboard/app/perception_pipeline.h"
 #include "onboard/perception/object_models.h"
+#include "tools/sim/world/diff_drive.h"
 #include "tools/bench/search/json.h"
 
 namespace avs::bench {
@@ -16,6 +20,20 @@ std::string PoseJson(const sim::Pose2& p) {
 
 std::string PointJson(const std::array<double, 3>& p) {
   return JsonArray({JsonNumber(p[0]), JsonNumber(p[1]), JsonNumber(p[2])});
+}
+
+// [[x, y], ...] in millimetres' precision (a search's path has thousands of vertices).
+std::string PathJson(const std::vector<sim::Vec2>& path) {
+  std::string out = "[";
+  for (size_t i = 0; i < path.size(); ++i) {
+    if (i > 0) out += ",";
+    if (std::isfinite(path[i].x) && std::isfinite(path[i].y)) {
+      absl::StrAppendFormat(&out, "[%.3f,%.3f]", path[i].x, path[i].y);
+    } else {
+      out += "[null,null]";
+    }
+  }
+  return out + "]";
 }
 
 std::string ProfileJson(const TrialProfile& p) {
@@ -45,15 +63,23 @@ const char* MethodName(Method method) {
       return "uninformed";
     case Method::kFrontier:
       return "frontier";
+    case Method::kOracle:
+      return "oracle";
   }
   return "?";
 }
 
 std::optional<Method> ParseMethod(const std::string& name) {
-  for (Method m : {Method::kInformed, Method::kUninformed, Method::kFrontier}) {
+  for (Method m : kAllMethods) {
     if (name == MethodName(m)) return m;
   }
   return std::nullopt;
+}
+
+std::string MethodNames() {
+  std::vector<std::string> names;
+  for (Method m : kAllMethods) names.push_back(MethodName(m));
+  return absl::StrJoin(names, ", ");
 }
 
 avs::v1::SearchMethod ToProto(Method method) {
@@ -64,6 +90,8 @@ avs::v1::SearchMethod ToProto(Method method) {
       return avs::v1::SEARCH_METHOD_UNINFORMED;
     case Method::kFrontier:
       return avs::v1::SEARCH_METHOD_FRONTIER;
+    case Method::kOracle:
+      break;
   }
   return avs::v1::SEARCH_METHOD_UNSPECIFIED;
 }
@@ -103,6 +131,20 @@ absl::StatusOr<TrialResources> LoadTrialResources(const std::string& robot_confi
   if (!classifiers.ok()) return classifiers.status();
   res.classifiers = std::move(*classifiers);
   res.executive.reward_s = kBenchRewardS;
+  // The oracle sees, stands, drives and confirms as the executive does; it plans
+  // on the truth inflated by the robot's own radius.
+  res.oracle.camera = res.executive.views.camera;
+  res.oracle.view_clearance_m = res.executive.view_clearance_m;
+  res.oracle.drive_speed_mps = res.executive.drive_speed_mps;
+  res.oracle.turn_rate_radps = res.executive.turn_rate_radps;
+  res.oracle.goal_tolerance_m = res.executive.goal_tolerance_m;
+  res.oracle.view_process_s = res.executive.view_process_s;
+  res.oracle.detection_min_confidence = res.executive.detection_min_confidence;
+  res.oracle.costmap = res.world_model.costmap;
+  res.oracle.costmap.robot_radius_m = res.robot.control.robot_radius_m;
+  res.oracle.costmap.inflation_radius_m =
+      std::max(res.oracle.costmap.inflation_radius_m, res.oracle.costmap.robot_radius_m);
+  res.oracle.body_height_m = sim::DiffDriveOptions{}.body_height_m;
   return res;
 }
 
@@ -135,51 +177,84 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
   config.sim.has_start = true;
   config.sim.start = {spec.start.p.x, spec.start.p.y, spec.start.yaw_rad};
   config.sim.seed = spec.seed;
-  absl::StatusOr<std::unique_ptr<BenchRobot>> robot =
-      BenchRobot::Create(config, &*world, resources.detector, resources.bench_robot, &profile);
-  if (!robot.ok()) return error(robot.status());
-  absl::StatusOr<offboard::world_model::WorldModel> model =
-      offboard::world_model::WorldModel::Create(resources.world_model, resources.knowledge,
-                                                resources.classifiers);
-  if (!model.ok()) return error(model.status());
-  SimSearchEnvironment env(robot->get(), &*model, resources.world_model.costmap, spec.time_limit_s, &profile);
-  env.SetObserver(observer);
-
-  avs::v1::Search search;
-  search.set_search_id(absl::StrCat("bench-", MethodName(spec.method), "-", spec.seed));
-  search.set_robot_id(config.robot_id);
-  search.set_target_label(spec.target);
-  search.set_method(ToProto(spec.method));
-  search.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
-  search.set_timeout_s(spec.time_limit_s);
-  offboard::executive::SearchExecutive executive(search, resources.knowledge, &env, resources.executive);
-  profile.setup_s = WallNowS() - wall0;
-
-  const double run_wall0 = WallNowS(), run_cpu0 = ThreadCpuNowS();
-  const offboard::executive::SearchOutcome out = executive.Run();
-  const double run_wall = WallNowS() - run_wall0, run_cpu = ThreadCpuNowS() - run_cpu0;
-  profile.executive_s = run_wall - env.wall_s();
-  profile.executive_cpu_s = run_cpu - env.cpu_s();
-
-  switch (out.state) {
-    case avs::v1::SEARCH_STATE_FOUND:
-      r.outcome = "FOUND";
-      break;
-    case avs::v1::SEARCH_STATE_EXHAUSTED:
-      r.outcome = "EXHAUSTED";
-      break;
-    case avs::v1::SEARCH_STATE_CANCELLED:
-    case avs::v1::SEARCH_STATE_TIMED_OUT:
-      r.outcome = env.Ended() ? "TIMED_OUT" : "FAILED";
-      break;
-    default:
-      r.outcome = "FAILED";
+  BenchRobotOptions robot_options = resources.bench_robot;
+  // The oracle has no world model to feed: the depth stream would go nowhere.
+  if (spec.method == Method::kOracle) {
+    robot_options.stream_depth = false;
+    robot_options.stream_rgb = false;
   }
-  r.reason = out.reason;
-  r.found = out.state == avs::v1::SEARCH_STATE_FOUND && out.found.has_value();
+  absl::StatusOr<std::unique_ptr<BenchRobot>> robot =
+      BenchRobot::Create(config, &*world, resources.detector, robot_options, &profile);
+  if (!robot.ok()) return error(robot.status());
+
+  std::optional<avs::v1::Detection> found;
+  if (spec.method == Method::kOracle) {
+    profile.setup_s = WallNowS() - wall0;
+    OracleTask task;
+    task.world = &*world;
+    task.target = target;
+    task.label = spec.target;
+    task.X_world_map = spec.start;
+    task.cameras = config.cameras;
+    task.time_limit_s = spec.time_limit_s;
+    const OracleOutcome out = RunOracle(task, robot->get(), resources.oracle, observer, &profile);
+    r.outcome = out.outcome;
+    r.reason = out.reason;
+    found = out.found;
+    r.estimated_trajectory_m = out.estimated_trajectory_m;
+    r.views = out.views;
+    r.decisions = out.decisions;
+  } else {
+    absl::StatusOr<offboard::world_model::WorldModel> model =
+        offboard::world_model::WorldModel::Create(resources.world_model, resources.knowledge,
+                                                  resources.classifiers);
+    if (!model.ok()) return error(model.status());
+    SimSearchEnvironment env(robot->get(), &*model, resources.world_model.costmap, spec.time_limit_s, &profile);
+    env.SetObserver(observer);
+
+    avs::v1::Search search;
+    search.set_search_id(absl::StrCat("bench-", MethodName(spec.method), "-", spec.seed));
+    search.set_robot_id(config.robot_id);
+    search.set_target_label(spec.target);
+    search.set_method(ToProto(spec.method));
+    search.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
+    search.set_timeout_s(spec.time_limit_s);
+    offboard::executive::SearchExecutive executive(search, resources.knowledge, &env, resources.executive);
+    profile.setup_s = WallNowS() - wall0;
+
+    const double run_wall0 = WallNowS(), run_cpu0 = ThreadCpuNowS();
+    const offboard::executive::SearchOutcome out = executive.Run();
+    const double run_wall = WallNowS() - run_wall0, run_cpu = ThreadCpuNowS() - run_cpu0;
+    profile.executive_s = run_wall - env.wall_s();
+    profile.executive_cpu_s = run_cpu - env.cpu_s();
+
+    switch (out.state) {
+      case avs::v1::SEARCH_STATE_FOUND:
+        r.outcome = "FOUND";
+        break;
+      case avs::v1::SEARCH_STATE_EXHAUSTED:
+        r.outcome = "EXHAUSTED";
+        break;
+      case avs::v1::SEARCH_STATE_CANCELLED:
+      case avs::v1::SEARCH_STATE_TIMED_OUT:
+        r.outcome = env.Ended() ? "TIMED_OUT" : "FAILED";
+        break;
+      default:
+        r.outcome = "FAILED";
+    }
+    r.reason = out.reason;
+    if (out.state == avs::v1::SEARCH_STATE_FOUND) found = out.found;
+    r.estimated_trajectory_m = out.trajectory_m;
+    r.views = out.views;
+    r.decisions = out.decisions;
+    r.telemetry_rejected = env.counts().telemetry_rejected;
+    r.commands_rejected = env.counts().commands_rejected;
+  }
+
+  r.found = found.has_value();
   if (r.found) {
     // Map frame = the robot's odometry frame at the start pose.
-    const avs::v1::Vector3& p = out.found->position();
+    const avs::v1::Vector3& p = found->position();
     const double c = std::cos(spec.start.yaw_rad), s = std::sin(spec.start.yaw_rad);
     r.found_position = std::array<double, 3>{spec.start.p.x + c * p.x() - s * p.y(),
                                              spec.start.p.y + s * p.x() + c * p.y(), p.z()};
@@ -189,14 +264,10 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
     r.correct = r.found_error_m <= resources.found_tolerance_m;
   }
   r.trajectory_m = (*robot)->distance_travelled_m();
-  r.estimated_trajectory_m = out.trajectory_m;
+  r.trajectory = (*robot)->true_path();
   r.time_s = (*robot)->time_s();
-  r.views = out.views;
-  r.decisions = out.decisions;
   r.collisions = (*robot)->collisions();
   r.planner_cpu_s = profile.executive_cpu_s;
-  r.telemetry_rejected = env.counts().telemetry_rejected;
-  r.commands_rejected = env.counts().commands_rejected;
   r.camera_errors = (*robot)->camera_errors();
   profile.total_s = WallNowS() - wall0;
   return r;
@@ -209,7 +280,7 @@ std::string TrialJsonLine(const TrialResult& r) {
       .Str("world", s.world)
       .Str("target", s.target)
       .Str("map", MapModeName(s.map_mode))
-      .Int("seed", static_cast<int64_t>(s.seed))
+      .Raw("seed", absl::StrCat(s.seed))  // unsigned 64-bit: as an int64 half of them would read negative
       .Int("start_index", s.start_index)
       .Raw("start", PoseJson(s.start))
       .Int("placement_index", s.placement_index)
@@ -234,6 +305,7 @@ std::string TrialJsonLine(const TrialResult& r) {
       .Int("telemetry_rejected", static_cast<int64_t>(r.telemetry_rejected))
       .Int("commands_rejected", static_cast<int64_t>(r.commands_rejected))
       .Int("camera_errors", static_cast<int64_t>(r.camera_errors))
+      .Raw("trajectory", PathJson(r.trajectory))
       .Num("wall_s", r.profile.total_s)
       .Raw("profile", ProfileJson(r.profile));
   return o.str();

@@ -11,6 +11,12 @@
 // the found position into the world frame with the start pose to compare it
 // with ground truth. Positions in results are world-frame metres.
 //
+// Methods: informed, uninformed and frontier run the server's SearchExecutive
+// over the world model; oracle (oracle.h) knows the target's position and the
+// robot's true pose, drives the shortest path to the nearest view that sees the
+// target and runs PROCESSVIEW there — the lower bound. All drive the same
+// BenchRobot and are measured the same way.
+//
 // RunTrial is thread-safe for distinct specs sharing one TrialResources (the
 // detector is immutable, everything else is copied per trial).
 #pragma once
@@ -20,6 +26,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "avs/v1/search.pb.h"
@@ -30,15 +37,20 @@
 #include "onboard/app/robot_config.h"
 #include "onboard/perception/object_detector.h"
 #include "tools/bench/search/bench_robot.h"
+#include "tools/bench/search/oracle.h"
 #include "tools/bench/search/profile.h"
 #include "tools/bench/search/sim_environment.h"
 #include "tools/sim/world/world.h"
 
 namespace avs::bench {
 
-enum class Method { kInformed, kUninformed, kFrontier };
+enum class Method { kInformed, kUninformed, kFrontier, kOracle };
+inline constexpr Method kAllMethods[] = {Method::kInformed, Method::kUninformed, Method::kFrontier, Method::kOracle};
 const char* MethodName(Method method);
 std::optional<Method> ParseMethod(const std::string& name);
+// "informed, uninformed, frontier, oracle" (for messages).
+std::string MethodNames();
+// The executive's strategy; UNSPECIFIED for the oracle, which the executive does not run.
 avs::v1::SearchMethod ToProto(Method method);
 
 enum class MapMode { kUnknown, kKnown };
@@ -79,6 +91,9 @@ struct TrialResources {
   offboard::executive::ExecutiveOptions executive;
   offboard::world_model::WorldModelOptions world_model;
   BenchRobotOptions bench_robot;
+  // The oracle: the executive's camera model, view clearance, speeds and
+  // detection threshold, the robot's radius and the server's cost ramp.
+  OracleOptions oracle;
   // A FOUND search counts as a success when the reported position is within
   // this of the target's centre (3-D).
   double found_tolerance_m = 0.5;
@@ -96,12 +111,14 @@ struct TrialResult {
   std::optional<std::array<double, 3>> found_position;  // world frame
   double found_error_m = 0;                   // when found
   double trajectory_m = 0;           // true path length of the body
+  // The body's true path, world frame: a vertex every BenchRobotOptions::path_sample_m.
+  std::vector<sim::Vec2> trajectory;
   double estimated_trajectory_m = 0;  // what the executive measured from its pose estimates
   double time_s = 0;                 // simulated search time
   int views = 0;
   int decisions = 0;
   uint64_t collisions = 0;
-  double planner_cpu_s = 0;  // thread CPU of the executive outside the environment
+  double planner_cpu_s = 0;  // thread CPU of the executive (the oracle's planning) outside the environment
   uint64_t telemetry_rejected = 0;
   uint64_t commands_rejected = 0;
   uint64_t camera_errors = 0;  // depth frames or views the cameras or detector failed on
@@ -111,8 +128,9 @@ struct TrialResult {
 // The shared resources from files: the robot config (firmware_config/robot.yaml:
 // geometry, limits, rates, cameras, detector options and its models), the
 // detector built from its models, and the default knowledge; the executive's
-// options are the defaults but for the planner's R (kBenchRewardS). Errors name the
-// file (and line and key where the loaders do).
+// options are the defaults but for the planner's R (kBenchRewardS); the
+// oracle's follow them and the robot config. Errors name the file (and line and
+// key where the loaders do).
 absl::StatusOr<TrialResources> LoadTrialResources(
     const std::string& robot_config_path,
     const std::string& commonsense_path = offboard::knowledge::kDefaultCommonsensePath,
@@ -126,7 +144,8 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
 
 // The trial as one JSON object on one line (DESIGN.md §7: method, world, target,
 // map, seed, found, trajectory_m, time_s, views, collisions, decisions,
-// planner_cpu_s; and start, outcome, reason, positions, profile).
+// planner_cpu_s; and start, outcome, reason, positions, the true trajectory as
+// [[x, y], ...] in millimetres' precision, profile).
 std::string TrialJsonLine(const TrialResult& result);
 
 }  // namespace avs::bench

@@ -1,7 +1,8 @@
 // End to end: the whole stack on simulated time (the robot's control loop and
 // CAN drives, laser, cameras, the real detector; the server's world model,
 // semantics, planner and executive) finds a cereal box on the kitchen table of
-// three_rooms, and reports where it is.
+// three_rooms, and reports where it is; the oracle, on the same episode, finds
+// it too and is a lower bound: no longer a path, no more time.
 #include "tools/bench/search/trial.h"
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <memory>
 
 #include "gtest/gtest.h"
+#include "tools/bench/search/experiment.h"
 #include "tools/sim/world/world_file.h"
 
 namespace avs::bench {
@@ -25,8 +27,18 @@ class BenchTrialTest : public ::testing::Test {
     world_ = new std::shared_ptr<const sim::World>(std::make_shared<const sim::World>(*std::move(world)));
   }
   static void TearDownTestSuite() {
+    delete informed_;
     delete resources_;
     delete world_;
+  }
+
+  // The informed search of the episode, run once for the tests that need it.
+  static const TrialResult& Informed() {
+    if (informed_ == nullptr) {
+      informed_ = new TrialResult(RunTrial(CerealBoxOnKitchenTable(Method::kInformed), *resources_));
+      std::cout << TrialJsonLine(*informed_).substr(0, 1500) << "...\n";
+    }
+    return *informed_;
   }
 
   static TrialSpec CerealBoxOnKitchenTable(Method method) {
@@ -50,14 +62,15 @@ class BenchTrialTest : public ::testing::Test {
 
   static TrialResources* resources_;
   static std::shared_ptr<const sim::World>* world_;
+  static TrialResult* informed_;
 };
 
+TrialResult* BenchTrialTest::informed_ = nullptr;
 TrialResources* BenchTrialTest::resources_ = nullptr;
 std::shared_ptr<const sim::World>* BenchTrialTest::world_ = nullptr;
 
 TEST_F(BenchTrialTest, InformedFindsTheCerealBoxOnTheKitchenTable) {
-  const TrialResult r = RunTrial(CerealBoxOnKitchenTable(Method::kInformed), *resources_);
-  std::cout << TrialJsonLine(r) << "\n";
+  const TrialResult& r = Informed();
   ASSERT_EQ(r.outcome, "FOUND") << r.reason;
   ASSERT_TRUE(r.found_position.has_value());
   EXPECT_LT(r.found_error_m, 0.5);
@@ -72,6 +85,46 @@ TEST_F(BenchTrialTest, InformedFindsTheCerealBoxOnTheKitchenTable) {
   EXPECT_EQ(r.telemetry_rejected, 0u);
   EXPECT_EQ(r.commands_rejected, 0u);
   EXPECT_EQ(r.camera_errors, 0u);
+}
+
+TEST_F(BenchTrialTest, OracleIsALowerBoundOfInformedOnTheSameEpisode) {
+  const TrialResult oracle = RunTrial(CerealBoxOnKitchenTable(Method::kOracle), *resources_);
+  std::cout << TrialJsonLine(oracle).substr(0, 1500) << "...\n";
+  ASSERT_EQ(oracle.outcome, "FOUND") << oracle.reason;
+  EXPECT_TRUE(oracle.correct) << oracle.found_error_m;
+  EXPECT_EQ(oracle.target_position, Informed().target_position);
+  ASSERT_EQ(Informed().outcome, "FOUND") << Informed().reason;
+  EXPECT_LE(oracle.trajectory_m, Informed().trajectory_m);
+  EXPECT_LE(oracle.time_s, Informed().time_s);
+  EXPECT_LE(oracle.views, Informed().views);
+}
+
+// The quick preset's episode (from the corridor's west end, the box placed by the
+// episode seed): the informed search explores; the oracle drives straight to a view.
+TEST_F(BenchTrialTest, OracleIsALowerBoundOfInformedOnTheQuickEpisode) {
+  ExperimentSpec spec;
+  spec.methods = {Method::kInformed, Method::kOracle};
+  spec.worlds = {{"three_rooms", *world_}};
+  spec.targets = {"cereal_box"};
+  spec.time_limit_s = 900;
+  absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec);
+  ASSERT_TRUE(trials.ok()) << trials.status();
+  ASSERT_EQ(trials->size(), 2u);
+  const std::vector<TrialResult> results = RunTrials(*trials, *resources_, 2);
+  const TrialResult& informed = results[0];
+  const TrialResult& oracle = results[1];
+  ASSERT_EQ(oracle.spec.method, Method::kOracle);
+  std::cout << TrialJsonLine(oracle).substr(0, 800) << "...\n";
+  ASSERT_EQ(oracle.outcome, "FOUND") << oracle.reason;
+  EXPECT_TRUE(oracle.correct);
+  const double straight = std::hypot(oracle.target_position[0] - oracle.spec.start.p.x,
+                                     oracle.target_position[1] - oracle.spec.start.p.y);
+  EXPECT_GE(oracle.trajectory_m, straight - resources_->oracle.camera.max_range_m);
+  if (informed.outcome != "FOUND") GTEST_SKIP() << "the informed search did not find it: " << informed.reason;
+  std::cout << "informed " << informed.trajectory_m << " m " << informed.time_s << " s; oracle " << oracle.trajectory_m
+            << " m " << oracle.time_s << " s\n";
+  EXPECT_LE(oracle.trajectory_m, informed.trajectory_m);
+  EXPECT_LE(oracle.time_s, informed.time_s);
 }
 
 }  // namespace
