@@ -407,3 +407,59 @@ std::vector<std::pair<int64_t, int64_t>> PlaceMap::RoomAdjacency() const {
 }
 
 }  // namespace avs::offboard::place_map
+
+namespace avs::offboard::place_map {
+
+absl::StatusOr<PlaceMap> PlaceMap::Restore(const PlaceMapOptions& options, std::vector<Place> places,
+                                           std::vector<PlacePath> paths, std::vector<Door> doors) {
+  AVS_RETURN_IF_ERROR(ValidatePlaceMapOptions(options));
+  auto bad = [](const char* list, size_t i, const std::string& what) {
+    return absl::InvalidArgumentError(absl::StrCat("place map: ", list, "[", i, "]: ", what));
+  };
+  PlaceMap map(options);
+  std::map<int64_t, Vec2> position;
+  for (size_t i = 0; i < places.size(); ++i) {
+    const Place& p = places[i];
+    if (p.id <= 0) return bad("places", i, absl::StrCat("id must be > 0, got ", p.id));
+    if (!std::isfinite(p.position.x) || !std::isfinite(p.position.y)) return bad("places", i, "non-finite position");
+    if (!position.emplace(p.id, p.position).second) return bad("places", i, absl::StrCat("duplicate id ", p.id));
+    map.next_place_id_ = std::max(map.next_place_id_, p.id + 1);
+  }
+  std::vector<std::pair<int64_t, int64_t>> joined;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    PlacePath& path = paths[i];
+    if (!position.count(path.a) || !position.count(path.b)) {
+      return bad("paths", i, absl::StrCat("joins places ", path.a, " and ", path.b, ", not both known"));
+    }
+    if (path.a == path.b) return bad("paths", i, absl::StrCat("joins place ", path.a, " to itself"));
+    if (!std::isfinite(path.length_m) || path.length_m < 0) return bad("paths", i, "length_m must be finite, >= 0");
+    if (path.a > path.b) std::swap(path.a, path.b);
+    if (std::find(joined.begin(), joined.end(), std::pair{path.a, path.b}) != joined.end()) {
+      return bad("paths", i, absl::StrCat("a second path between places ", path.a, " and ", path.b));
+    }
+    joined.emplace_back(path.a, path.b);
+  }
+  std::vector<int64_t> door_ids;
+  for (size_t i = 0; i < doors.size(); ++i) {
+    const Door& d = doors[i];
+    if (d.id <= 0) return bad("doors", i, absl::StrCat("id must be > 0, got ", d.id));
+    if (std::find(door_ids.begin(), door_ids.end(), d.id) != door_ids.end()) {
+      return bad("doors", i, absl::StrCat("duplicate id ", d.id));
+    }
+    door_ids.push_back(d.id);
+    if (!std::isfinite(d.center.x) || !std::isfinite(d.center.y) || !std::isfinite(d.crossing_yaw_rad)) {
+      return bad("doors", i, "non-finite center or crossing_yaw_rad");
+    }
+    if (!(d.width_m > 0) || !std::isfinite(d.width_m)) return bad("doors", i, "width_m must be finite and > 0");
+    if (!(d.probability >= 0 && d.probability <= 1)) return bad("doors", i, "probability must be in [0, 1]");
+    if (d.observations < 1) return bad("doors", i, "observations must be >= 1");
+    map.next_door_id_ = std::max(map.next_door_id_, d.id + 1);
+  }
+  map.places_ = std::move(places);
+  map.paths_ = std::move(paths);
+  map.doors_ = std::move(doors);
+  map.RegroupRooms();
+  return map;
+}
+
+}  // namespace avs::offboard::place_map

@@ -124,6 +124,16 @@ std::optional<DoorEstimate> EstimateDoor(const mapping::OccupancyGrid& grid, Vec
 class PlaceMap {
  public:
   static absl::StatusOr<PlaceMap> Create(const PlaceMapOptions& options);
+  // A place map restored from a saved one (the "known map" condition, paper §VIII):
+  // its places, paths and doors as given; rooms regrouped from them by `options`
+  // (Place::room_id and PlacePath::through_door are recomputed, ignored on input);
+  // no placeholders until the next Update finds them on the grid's frontiers; new
+  // ids continue after the largest given. InvalidArgument naming the element
+  // ("paths[3]: ...") for non-positive or duplicate ids, non-finite values, a
+  // path between unknown places or from a place to itself, two paths between the
+  // same places, or a door with width <= 0, p(d) outside [0, 1] or no observation.
+  static absl::StatusOr<PlaceMap> Restore(const PlaceMapOptions& options, std::vector<Place> places,
+                                          std::vector<PlacePath> paths, std::vector<Door> doors);
 
   // After the grid changed: the robot's pose in the map frame, the grid and a
   // costmap built from it, and optionally the robot's travel-cost map (for

@@ -66,14 +66,33 @@ absl::StatusOr<DepthMap> DepthMap::Create(const DepthMapOptions& options) {
   return DepthMap(options);
 }
 
-std::unique_ptr<octomap::OcTree> DepthMap::NewTree() const {
-  const views::OcTreeOptions& o = options_.octree;
-  auto tree = std::make_unique<octomap::OcTree>(o.resolution_m);
+absl::StatusOr<DepthMap> DepthMap::Create(const DepthMapOptions& options, std::unique_ptr<octomap::OcTree> tree) {
+  AVS_ASSIGN_OR_RETURN(DepthMap map, Create(options));
+  if (tree == nullptr || tree->size() == 0) return map;
+  const double want = options.octree.resolution_m, got = tree->getResolution();
+  // Files store the resolution in decimal with 6 digits (octomap's header).
+  if (!(std::abs(got - want) <= 1e-6 * want)) {
+    return absl::InvalidArgumentError(absl::StrCat("depth map: the loaded OcTree has ", got,
+                                                   " m cells, the depth map uses ", want, " m (octree.resolution_m)"));
+  }
+  if (got != want) tree->setResolution(want);
+  ApplySensorModel(options.octree, tree.get());
+  map.tree_ = std::move(tree);
+  map.revision_ = 1;
+  return map;
+}
+
+void ApplySensorModel(const views::OcTreeOptions& o, octomap::OcTree* tree) {
   tree->setProbHit(o.prob_hit);
   tree->setProbMiss(o.prob_miss);
   tree->setClampingThresMin(o.clamping_min);
   tree->setClampingThresMax(o.clamping_max);
   tree->setOccupancyThres(o.occupancy_threshold);
+}
+
+std::unique_ptr<octomap::OcTree> DepthMap::NewTree() const {
+  auto tree = std::make_unique<octomap::OcTree>(options_.octree.resolution_m);
+  ApplySensorModel(options_.octree, tree.get());
   return tree;
 }
 

@@ -56,6 +56,10 @@ struct DepthMapOptions {
 };
 absl::Status ValidateDepthMapOptions(const DepthMapOptions& options);
 
+// Gives `tree` the options' sensor model: hit and miss probabilities, clamping bounds,
+// occupancy threshold (not the resolution).
+void ApplySensorModel(const views::OcTreeOptions& options, octomap::OcTree* tree);
+
 struct DepthMapStats {
   uint64_t frames = 0;              // accepted
   uint64_t frames_integrated = 0;   // passed the motion filter
@@ -69,6 +73,11 @@ enum class DepthFrameOutcome { kIntegrated, kSkippedNoMotion };
 class DepthMap {
  public:
   static absl::StatusOr<DepthMap> Create(const DepthMapOptions& options);
+  // Starts from an existing map (the "known map" condition; known_map.h): `tree` in
+  // the map frame, at options.octree's resolution (InvalidArgument otherwise); its
+  // sensor model and clamping become the options'. An empty tree or nullptr starts
+  // an empty map. New frames are integrated into it as into one built here.
+  static absl::StatusOr<DepthMap> Create(const DepthMapOptions& options, std::unique_ptr<octomap::OcTree> tree);
 
   // Integrates one frame, placed with X_map_odom. Errors (nothing changes):
   // InvalidArgument for a malformed frame (byte count not 12 × point_count, too many

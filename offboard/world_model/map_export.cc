@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "offboard/mapping/map_io.h"
+#include "offboard/world_model/octree_io.h"
 #include "onboard/common/status_macros.h"
 
 namespace avs::offboard::world_model {
@@ -127,10 +128,11 @@ absl::StatusOr<std::string> OcTreeToBinary(const octomap::OcTree& tree) {
 }
 
 absl::StatusOr<std::unique_ptr<octomap::OcTree>> OcTreeFromBinary(const std::string& bytes) {
-  // readBinary replaces the resolution with the file's.
+  // The file's resolution replaces this one; a stream octomap would misread is refused first.
   auto tree = std::make_unique<octomap::OcTree>(0.1);
-  std::istringstream in(bytes, std::ios::binary);
-  if (!tree->readBinary(in)) return absl::InvalidArgumentError("not a binary OctoMap (.bt) stream");
+  absl::StatusOr<OcTreeFileFormat> format = ReadOcTreeFile(bytes, "octomap", tree.get());
+  if (!format.ok()) return format.status();
+  if (*format != OcTreeFileFormat::kBinary) return absl::InvalidArgumentError("octomap: a .ot stream, not a .bt");
   return tree;
 }
 

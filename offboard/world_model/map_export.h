@@ -56,8 +56,8 @@ absl::Status WriteMapServerFiles(const avs::v1::OccupancyGrid& grid, const std::
 // octomap::OcTree::writeBinaryConst into a string: the bytes of a .bt file.
 // Internal if octomap reports a failure.
 absl::StatusOr<std::string> OcTreeToBinary(const octomap::OcTree& tree);
-// The reverse (octomap::OcTree::readBinary). InvalidArgument if the bytes are not
-// a binary OcTree.
+// The reverse (octomap::OcTree::readBinaryData after octree_io.h's checks).
+// InvalidArgument naming the problem if the bytes are not a well-formed binary OcTree.
 absl::StatusOr<std::unique_ptr<octomap::OcTree>> OcTreeFromBinary(const std::string& bytes);
 
 // Leaves at the finest resolution (pruned leaves counted as the cells they cover).

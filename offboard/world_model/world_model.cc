@@ -1,6 +1,8 @@
 #include "offboard/world_model/world_model.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "absl/strings/str_cat.h"
 #include "offboard/world_model/map_export.h"
@@ -27,7 +29,40 @@ avs::v1::Pose2D ToProto(mapping::Vec2 p, double yaw = 0) {
   return out;
 }
 
+absl::Status ValidateOptions(const WorldModelOptions& options) {
+  if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
+      !(options.place_map_max_period_s >= options.place_map_period_s) || !(options.correction_min_change_m >= 0) ||
+      !(options.place_map_still_m >= 0) || !(options.place_map_still_rad >= 0) ||
+      !(options.place_map_settle_s >= 0)) {
+    return absl::InvalidArgumentError(
+        "world model options: periods must be > 0 (place_map_max_period_s >= place_map_period_s) and the minimum "
+        "changes >= 0");
+  }
+  if (!std::isfinite(options.room_z_min_m) || !std::isfinite(options.room_z_max_m) ||
+      options.room_z_max_m <= options.room_z_min_m) {
+    return absl::InvalidArgumentError("world model options: need finite room_z_min_m < room_z_max_m");
+  }
+  return ValidateRoomRegionOptions(options.room_regions);
+}
+
 }  // namespace
+
+absl::Status ValidateKnownMapStart(const KnownMapStart& start) {
+  if (!mapping::IsFinite(start.X_map_base)) return absl::InvalidArgumentError("known map start: X_map_base not finite");
+  if (!(start.search_radius_m >= 0 && start.search_radius_m <= 5)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("known map start: search_radius_m must be in [0, 5], got ", start.search_radius_m));
+  }
+  if (!(start.search_yaw_rad >= 0 && start.search_yaw_rad <= std::numbers::pi)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("known map start: search_yaw_rad must be in [0, pi], got ", start.search_yaw_rad));
+  }
+  if (start.max_attempts < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("known map start: max_attempts must be >= 1, got ", start.max_attempts));
+  }
+  return absl::OkStatus();
+}
 
 WorldModel::WorldModel(const WorldModelOptions& options, mapping::Mapper mapper, place_map::PlaceMap places,
                        semantics::ChainGraphModel semantics, DepthMap depth,
@@ -41,19 +76,7 @@ WorldModel::WorldModel(const WorldModelOptions& options, mapping::Mapper mapper,
 
 absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, knowledge::Knowledge knowledge,
                                               std::optional<place_properties::PlaceClassifiers> classifiers) {
-  if (!(options.place_map_period_s > 0) || !(options.correction_period_s > 0) ||
-      !(options.place_map_max_period_s >= options.place_map_period_s) || !(options.correction_min_change_m >= 0) ||
-      !(options.place_map_still_m >= 0) || !(options.place_map_still_rad >= 0) ||
-      !(options.place_map_settle_s >= 0)) {
-    return absl::InvalidArgumentError(
-        "world model options: periods must be > 0 (place_map_max_period_s >= place_map_period_s) and the minimum "
-        "changes >= 0");
-  }
-  if (!std::isfinite(options.room_z_min_m) || !std::isfinite(options.room_z_max_m) ||
-      options.room_z_max_m <= options.room_z_min_m) {
-    return absl::InvalidArgumentError("world model options: need finite room_z_min_m < room_z_max_m");
-  }
-  AVS_RETURN_IF_ERROR(ValidateRoomRegionOptions(options.room_regions));
+  AVS_RETURN_IF_ERROR(ValidateOptions(options));
   AVS_ASSIGN_OR_RETURN(DepthMap depth, DepthMap::Create(options.depth));
   AVS_ASSIGN_OR_RETURN(mapping::Mapper mapper, mapping::Mapper::Create(options.mapper));
   AVS_ASSIGN_OR_RETURN(place_map::PlaceMap places, place_map::PlaceMap::Create(options.place_map));
@@ -62,6 +85,175 @@ absl::StatusOr<WorldModel> WorldModel::Create(const WorldModelOptions& options, 
   AVS_ASSIGN_OR_RETURN(semantics::ChainGraphModel model, semantics::ChainGraphModel::Create(std::move(knowledge)));
   return WorldModel(options, std::move(mapper), std::move(places), std::move(model), std::move(depth),
                     std::move(evidence));
+}
+
+KnownMapOptions WorldModel::KnownMapOptionsFor(const WorldModelOptions& options) {
+  return {options.mapper.grid, options.place_map, options.depth.octree};
+}
+
+absl::StatusOr<WorldModel> WorldModel::CreateWithKnownMap(const WorldModelOptions& options,
+                                                          knowledge::Knowledge knowledge,
+                                                          std::optional<place_properties::PlaceClassifiers> classifiers,
+                                                          const std::string& dir, const KnownMapStart& start) {
+  AVS_RETURN_IF_ERROR(ValidateKnownMapStart(start));
+  AVS_ASSIGN_OR_RETURN(KnownMap map, LoadKnownMap(dir, KnownMapOptionsFor(options)));
+  return CreateWithKnownMap(options, std::move(knowledge), std::move(classifiers), std::move(map), start);
+}
+
+absl::StatusOr<WorldModel> WorldModel::CreateWithKnownMap(const WorldModelOptions& options,
+                                                          knowledge::Knowledge knowledge,
+                                                          std::optional<place_properties::PlaceClassifiers> classifiers,
+                                                          KnownMap map, const KnownMapStart& start) {
+  AVS_RETURN_IF_ERROR(ValidateOptions(options));
+  AVS_RETURN_IF_ERROR(ValidateKnownMapStart(start));
+  AVS_ASSIGN_OR_RETURN(DepthMap depth, DepthMap::Create(options.depth, std::move(map.octree)));
+  // map→odom as if odom were at the start; the first odometry message says where it is.
+  mapping::MapperOptions mapper_options = options.mapper;
+  mapper_options.initial_X_map_odom = start.X_map_base;
+  AVS_ASSIGN_OR_RETURN(mapping::Mapper mapper, mapping::Mapper::Create(mapper_options, std::move(map.grid)));
+  // Regrouped with these options, whatever the map was loaded with.
+  absl::StatusOr<place_map::PlaceMap> places =
+      map.places ? place_map::PlaceMap::Restore(options.place_map, map.places->places(), map.places->paths(),
+                                                map.places->doors())
+                 : place_map::PlaceMap::Create(options.place_map);
+  if (!places.ok()) return places.status();
+  std::optional<PlaceEvidenceTracker> evidence;
+  if (classifiers) evidence.emplace(std::move(*classifiers), knowledge, options.evidence);
+  AVS_ASSIGN_OR_RETURN(semantics::ChainGraphModel model, semantics::ChainGraphModel::Create(std::move(knowledge)));
+  WorldModel out(options, std::move(mapper), std::move(*places), std::move(model), std::move(depth),
+                 std::move(evidence));
+  out.known_start_ = start;
+  out.stats_.start_localisation = StartLocalisation::kPending;
+  // The map's rooms with their prior beliefs, before any telemetry.
+  out.RefreshRegions(nullptr);
+  out.RefreshBeliefs(0.0);
+  return out;
+}
+
+absl::Status WorldModel::SaveKnownMap(const std::string& dir) const {
+  if (!last_scan_s_) return absl::FailedPreconditionError("no laser scan mapped yet: no map to save");
+  KnownMapContents contents;
+  contents.grid = &mapper_.grid();
+  contents.places = &places_;
+  contents.octree = depth_.tree();
+  contents.stamp_s = last_scan_s_;
+  contents.X_map_base = mapper_.LatestX_map_base();
+  return world_model::SaveKnownMap(dir, contents);
+}
+
+absl::Status WorldModel::AddOdometry(const mapping::OdometrySample& sample) {
+  if (known_start_ && !start_odometry_seen_) {
+    // The start pose is the robot's pose now: map→odom follows from this odometry.
+    AVS_RETURN_IF_ERROR(RestartMapper(known_start_->X_map_base * sample.X_odom_base.Inverse()));
+    start_odometry_seen_ = true;
+  }
+  AVS_RETURN_IF_ERROR(mapper_.AddOdometry(sample));
+  if (known_start_) {
+    start_odometry_.push_back(sample);
+    while (start_odometry_.size() > 2 &&
+           start_odometry_.front().stamp_s < sample.stamp_s - mapper_.options().odometry_history_s) {
+      start_odometry_.pop_front();
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status WorldModel::RestartMapper(const mapping::Pose2& X_map_odom) {
+  mapping::MapperOptions options = mapper_.options();
+  options.initial_X_map_odom = X_map_odom;
+  AVS_ASSIGN_OR_RETURN(mapping::Mapper mapper, mapping::Mapper::Create(options, mapper_.grid()));
+  for (const mapping::OdometrySample& sample : start_odometry_) AVS_RETURN_IF_ERROR(mapper.AddOdometry(sample));
+  mapper_ = std::move(mapper);
+  return absl::OkStatus();
+}
+
+void WorldModel::LocaliseStart(const mapping::LaserScanSample& scan) {
+  if (start_odometry_.empty() || !mapping::ValidateScan(scan).ok()) return;  // AddScan reports it
+  // Odometry at the scan's stamp, interpolated like the mapper's.
+  mapping::Pose2 X_odom_base = start_odometry_.back().X_odom_base;
+  if (scan.stamp_s < start_odometry_.back().stamp_s) {
+    auto after = std::upper_bound(start_odometry_.begin(), start_odometry_.end(), scan.stamp_s,
+                                  [](double t, const mapping::OdometrySample& o) { return t < o.stamp_s; });
+    if (after == start_odometry_.begin()) {
+      X_odom_base = after->X_odom_base;
+    } else {
+      const mapping::OdometrySample& a = *std::prev(after);
+      X_odom_base = mapping::Interpolate(a.X_odom_base, after->X_odom_base,
+                                         (scan.stamp_s - a.stamp_s) / (after->stamp_s - a.stamp_s));
+    }
+  }
+  const mapping::Pose2 predicted = mapper_.map_to_odom().X_map_odom * X_odom_base;
+  const mapping::MapperOptions& mo = mapper_.options();
+  const std::vector<mapping::Vec2> points = mapping::ScanToPoints(scan, mo.no_return_clear_m).hits_base;
+  // The prior as the mapper weighs it (mapper.h): information in units of one point's squared residual.
+  auto information = [&](double stddev_m, double stddev_rad) {
+    const double var_r = mo.match_residual_stddev_m * mo.match_residual_stddev_m;
+    const double wm = var_r / (stddev_m * stddev_m), wr = var_r / (stddev_rad * stddev_rad);
+    return mapping::Matrix3{wm, 0, 0, 0, wm, 0, 0, 0, wr};
+  };
+  const KnownMapStart start = *known_start_;
+  auto settle = [&](StartLocalisation how, const mapping::Pose2& X_map_base) {
+    stats_.start_localisation = how;
+    const mapping::Pose2 d = predicted.Inverse() * X_map_base;
+    stats_.start_correction_m = mapping::Norm(d.p);
+    stats_.start_correction_rad = std::abs(mapping::WrapAngle(d.yaw_rad));
+    known_start_.reset();
+    start_odometry_.clear();
+  };
+  const mapping::OccupancyGrid& grid = mapper_.grid();
+  // The mapper's own window first: a wide search could trade a right start for an alias
+  // (along a corridor). A match well inside that window is taken; one near its edge
+  // suggests the start is beyond it, and the wide search decides, taken if it scores
+  // at least as well.
+  std::optional<mapping::MatchResult> near;
+  absl::StatusOr<mapping::ScanMatcher> narrow = mapping::ScanMatcher::Create(mo.matcher);
+  if (narrow.ok()) {
+    mapping::MatchResult m = narrow->Match(
+        grid, predicted, information(std::max(mo.initial_stddev_m, 0.01), std::max(mo.initial_stddev_rad, 0.01)),
+        points);
+    if (m.outcome == mapping::MatchOutcome::kMatched) near = m;
+  }
+  auto accept = [&](StartLocalisation how, const mapping::MatchResult& m) {
+    if (absl::Status s = RestartMapper(m.X_map_base * X_odom_base.Inverse()); !s.ok()) {
+      stats_.last_error = std::string(s.message());
+      return false;
+    }
+    settle(how, m.X_map_base);
+    return true;
+  };
+  if (near) {
+    const mapping::Pose2 d = predicted.Inverse() * near->X_map_base;
+    if (std::max(std::abs(d.p.x), std::abs(d.p.y)) < 0.5 * mo.matcher.linear_window_m &&
+        std::abs(mapping::WrapAngle(d.yaw_rad)) < 0.5 * mo.matcher.angular_window_rad &&
+        accept(StartLocalisation::kMapperWindow, *near)) {
+      return;
+    }
+  }
+  if (start.search_radius_m > 0 || start.search_yaw_rad > 0) {
+    mapping::ScanMatcherOptions wide = mo.matcher;
+    wide.linear_window_m = std::max(wide.linear_window_m, start.search_radius_m);
+    wide.angular_window_rad = std::max(wide.angular_window_rad, start.search_yaw_rad);
+    // Pyramid levels to span the window, so branch and bound prunes it quickly.
+    const double cells = std::max(2.0 * wide.linear_window_m / grid.resolution_m(), 1.0);
+    wide.branch_depth = std::clamp(static_cast<int>(std::ceil(std::log2(cells))), wide.branch_depth, 8);
+    absl::StatusOr<mapping::ScanMatcher> matcher = mapping::ScanMatcher::Create(wide);
+    if (matcher.ok()) {
+      const mapping::MatchResult m = matcher->Match(
+          grid, predicted, information(std::max(start.search_radius_m, 0.05), std::max(start.search_yaw_rad, 0.02)),
+          points);
+      if (m.outcome == mapping::MatchOutcome::kMatched && (!near || m.score >= near->score) &&
+          accept(StartLocalisation::kWideSearch, m)) {
+        return;
+      }
+    }
+  }
+  if (near && accept(StartLocalisation::kMapperWindow, *near)) return;
+  if (++start_attempts_ < start.max_attempts) return;
+  stats_.last_error = absl::StrCat("known map: none of the first ", start.max_attempts,
+                                   " scans matched the map near the given start; keeping it");
+  stats_.start_localisation = StartLocalisation::kFailed;
+  known_start_.reset();
+  start_odometry_.clear();
 }
 
 absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v1::Telemetry& telemetry) {
@@ -76,7 +268,7 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
     mapping::OdometrySample sample;
     sample.stamp_s = Seconds(o.header().stamp());
     sample.X_odom_base = {{o.pose().x(), o.pose().y()}, o.pose().yaw()};
-    if (absl::Status s = mapper_.AddOdometry(sample); !s.ok()) return reject(s);
+    if (absl::Status s = AddOdometry(sample); !s.ok()) return reject(s);
     ++stats_.odometry;
     return std::optional<avs::v1::Transform2D>();
   }
@@ -112,6 +304,7 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
   scan.range_min_m = l.range_min();
   scan.range_max_m = l.range_max();
   scan.ranges_m.assign(l.ranges().begin(), l.ranges().end());
+  if (known_start_ && start_odometry_seen_) LocaliseStart(scan);
   absl::StatusOr<mapping::ScanUpdate> update = mapper_.AddScan(scan);
   if (!update.ok()) return reject(update.status());
   ++stats_.scans;
@@ -161,17 +354,27 @@ absl::Status WorldModel::Refresh(double stamp_s) {
     absl::StatusOr<mapping::TravelCostMap> reach =
         mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
     AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
-    ++stats_.place_map_updates;
-    // The rooms' extents with the place map, so both describe the same rooms.
-    absl::StatusOr<RoomRegions> regions = RoomRegions::Compute(mapper_.grid(), places_, options_.room_regions, &costmap);
-    if (regions.ok()) {
-      regions_ = std::move(*regions);
-      ++regions_revision_;
-      std::erase_if(room_trees_, [&](const auto& entry) { return regions_.Find(entry.first) == nullptr; });
-    } else {
-      stats_.last_error = std::string(regions.status().message());
-    }
+    RefreshRegions(&costmap);
   }
+  RefreshBeliefs(stamp_s);
+  return absl::OkStatus();
+}
+
+void WorldModel::RefreshRegions(const mapping::Costmap* costmap) {
+  ++stats_.place_map_updates;
+  // The rooms' extents with the place map, so both describe the same rooms.
+  absl::StatusOr<RoomRegions> regions =
+      RoomRegions::Compute(mapper_.grid(), places_, options_.room_regions, costmap);
+  if (regions.ok()) {
+    regions_ = std::move(*regions);
+    ++regions_revision_;
+    std::erase_if(room_trees_, [&](const auto& entry) { return regions_.Find(entry.first) == nullptr; });
+  } else {
+    stats_.last_error = std::string(regions.status().message());
+  }
+}
+
+void WorldModel::RefreshBeliefs(double stamp_s) {
   // The semantic model over the place map: per place the classifiers' evidence, per room the
   // objects detected in it and β (eqs. 1-2), connectivity, placeholders.
   semantics::PlaceMapDescription description;
@@ -215,7 +418,6 @@ absl::Status WorldModel::Refresh(double stamp_s) {
     }
   }
   Snapshot(stamp_s);
-  return absl::OkStatus();
 }
 
 void WorldModel::Snapshot(double stamp_s) {

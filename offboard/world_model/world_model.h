@@ -15,12 +15,18 @@
 // room's 3-D grid and its bounds; ExportOccupancyGrid and ExportOctoMap feed
 // SearchService.GetOccupancyGrid / GetOctoMap (map_export.h).
 //
+// The "known map" condition (paper §VIII; issue 5 item 6, issue 7 item 5): a map
+// saved by SaveKnownMap (known_map.h) starts another run through
+// CreateWithKnownMap — the grid, the place map's geometry and the 3-D map; beliefs
+// start from the priors and are inferred from the new run's observations.
+//
 // Pure: no gRPC, no threads, no wall clock; time is the robot's telemetry
-// stamps. Malformed or out-of-order telemetry is rejected with a Status and
+// stamps (SaveKnownMap and the CreateWithKnownMap that takes a directory touch files). Malformed or out-of-order telemetry is rejected with a Status and
 // counted; nothing in the model changes then.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -39,6 +45,7 @@
 #include "offboard/views/view_geometry.h"
 #include "offboard/place_properties/classifier.h"
 #include "offboard/world_model/depth_map.h"
+#include "offboard/world_model/known_map.h"
 #include "offboard/world_model/place_evidence.h"
 #include "offboard/world_model/room_regions.h"
 
@@ -75,6 +82,30 @@ struct WorldModelOptions {
   double detection_merge_m = 0.5;
 };
 
+// Where the robot starts in a known map (WorldModel::CreateWithKnownMap).
+struct KnownMapStart {
+  // base_link in the map's frame when the robot's first odometry message arrives. The
+  // robot's odom frame may be anywhere: map→odom is X_map_base · X_odom_base⁻¹ then.
+  mapping::Pose2 X_map_base;
+  // How wrong X_map_base may be. The first scan is matched at X_map_base within the
+  // mapper's own window (MapperOptions::matcher); if that fails, within these half
+  // widths (the same correlative search, wider), and the start is corrected. 0 and 0:
+  // X_map_base is trusted to within the mapper's window.
+  double search_radius_m = 1.0;
+  double search_yaw_rad = 0.5;
+  // Scans tried so before giving up (the robot may start facing what the map lacks).
+  int max_attempts = 10;
+};
+absl::Status ValidateKnownMapStart(const KnownMapStart& start);
+
+enum class StartLocalisation : uint8_t {
+  kNone,          // not a known map
+  kPending,       // no scan has been localised in the known map yet
+  kMapperWindow,  // the first scan matched at the given start
+  kWideSearch,    // matched within KnownMapStart's windows: the start was corrected
+  kFailed,        // none of the first max_attempts scans matched: the given start stands
+};
+
 struct WorldModelStats {
   uint64_t odometry = 0;
   uint64_t scans = 0;
@@ -85,6 +116,10 @@ struct WorldModelStats {
   uint64_t depth_frames = 0;             // accepted (see depth_map().stats() for more)
   uint64_t depth_frames_integrated = 0;  // passed the motion filter
   std::string last_error;
+  // Known map only: how the start was localised and how far it was corrected.
+  StartLocalisation start_localisation = StartLocalisation::kNone;
+  double start_correction_m = 0.0;
+  double start_correction_rad = 0.0;
 };
 
 class WorldModel {
@@ -95,6 +130,32 @@ class WorldModel {
   // connectivity, priors and detections only.
   static absl::StatusOr<WorldModel> Create(const WorldModelOptions& options, knowledge::Knowledge knowledge,
                                            std::optional<place_properties::PlaceClassifiers> classifiers = {});
+
+  // Starts from a known map (paper §VIII "known map"; known_map.h): the mapper from its
+  // grid (scans are matched against it and still update it; the grid's resolution is
+  // the map's, its other options options.mapper.grid), the place map from its places,
+  // paths, doors and rooms (placeholders are found on the grid's frontiers at the first
+  // refresh), the depth map from its 3-D map (at options.depth.octree.resolution_m, else
+  // InvalidArgument). Nothing else is carried over: room categories start from the
+  // priors and are inferred from this run's observations as with Create. place_map()
+  // holds the map's rooms with their prior beliefs at once (stamp 0, before telemetry).
+  // `start` says where the robot is (see KnownMapStart; stats().start_localisation
+  // reports how the first scans settled it).
+  static absl::StatusOr<WorldModel> CreateWithKnownMap(const WorldModelOptions& options, knowledge::Knowledge knowledge,
+                                                       std::optional<place_properties::PlaceClassifiers> classifiers,
+                                                       KnownMap map, const KnownMapStart& start);
+  // The same, loading the archive in `dir` with KnownMapOptionsFor(options) first.
+  static absl::StatusOr<WorldModel> CreateWithKnownMap(const WorldModelOptions& options, knowledge::Knowledge knowledge,
+                                                       std::optional<place_properties::PlaceClassifiers> classifiers,
+                                                       const std::string& dir, const KnownMapStart& start);
+  // How CreateWithKnownMap loads an archive for these options.
+  static KnownMapOptions KnownMapOptionsFor(const WorldModelOptions& options);
+
+  // Writes the map as a known-map archive into `dir` (known_map.h): the grid, the place
+  // map's geometry, the 3-D map if there is one, the newest scan's stamp and the robot's
+  // pose. FailedPrecondition before any scan was mapped; Internal if a file cannot be
+  // written.
+  absl::Status SaveKnownMap(const std::string& dir) const;
 
   // The search's searched fraction β of a room for a label (eqs. 1-2): the executive reports
   // it after each view without a detection; it takes effect at the next refresh.
@@ -149,7 +210,19 @@ class WorldModel {
   // The place within reach of `p` (PlaceEvidenceOptions::max_distance_m), or nullptr.
   const place_map::Place* PlaceNear(mapping::Vec2 p) const;
   absl::Status AddDetection(const avs::v1::Detection& detection);
+  absl::Status AddOdometry(const mapping::OdometrySample& sample);
+  // The place map from the robot's pose (when due: place_map_still_m), then RefreshRegions,
+  // and RefreshBeliefs always.
   absl::Status Refresh(double stamp_s);
+  // The room regions from the current place map (`costmap`, of the current grid, or null:
+  // RoomRegions::Compute).
+  void RefreshRegions(const mapping::Costmap* costmap);
+  // The semantic model and the snapshot from the current place map and regions.
+  void RefreshBeliefs(double stamp_s);
+  // Known map: settles the start pose with the first scans (KnownMapStart).
+  void LocaliseStart(const mapping::LaserScanSample& scan);
+  // A new mapper on the same grid with map→odom X_map_odom, fed the odometry so far.
+  absl::Status RestartMapper(const mapping::Pose2& X_map_odom);
   void Snapshot(double stamp_s);
 
   WorldModelOptions options_;
@@ -181,6 +254,11 @@ class WorldModel {
   // Distinct detected objects (map frame) per label, and β per (room, label).
   std::map<std::string, std::vector<mapping::Vec2>> detected_;
   std::map<std::pair<int64_t, std::string>, double> searched_;
+  // Known map: the start until it is settled, and the odometry received meanwhile.
+  std::optional<KnownMapStart> known_start_;
+  bool start_odometry_seen_ = false;
+  int start_attempts_ = 0;
+  std::deque<mapping::OdometrySample> start_odometry_;
 };
 
 }  // namespace avs::offboard::world_model

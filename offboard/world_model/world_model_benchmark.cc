@@ -10,11 +10,18 @@
 //   BM_CropRoomOcTree          a room's tree cropped from the whole map (RoomOcTree after a
 //                              change).
 //   BM_ExportOctoMap           GetOctoMap's work for a room after a change: crop + writeBinary.
+//   BM_SaveKnownMap            WorldModel::SaveKnownMap of the drive's map (grid, place map,
+//                              3-D map; known_map.h) into a directory.
+//   BM_LoadKnownMap            what starting a known-map session costs: LoadKnownMap of that
+//                              archive and WorldModel::CreateWithKnownMap from it.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+
+#include <unistd.h>
 
 #include "offboard/world_model/map_export.h"
 #include "offboard/world_model/sim_telemetry.h"
@@ -123,6 +130,48 @@ void BM_ExportOctoMap(benchmark::State& state) {
   state.counters["bt_bytes"] = static_cast<double>(bytes);
 }
 BENCHMARK(BM_ExportOctoMap)->Unit(benchmark::kMillisecond);
+
+std::string ArchiveDir() {
+  static const std::string dir =
+      (std::filesystem::temp_directory_path() / ("avs_known_map_benchmark_" + std::to_string(getpid()))).string();
+  return dir;
+}
+
+void BM_SaveKnownMap(benchmark::State& state) {
+  const Drive& drive = KitchenDrive();
+  for (auto _ : state) {
+    if (absl::Status s = drive.model->SaveKnownMap(ArchiveDir()); !s.ok()) {
+      state.SkipWithError(std::string(s.message()).c_str());
+      break;
+    }
+  }
+  uintmax_t bytes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(ArchiveDir())) bytes += entry.file_size();
+  state.counters["archive_bytes"] = static_cast<double>(bytes);
+  std::filesystem::remove_all(ArchiveDir());
+}
+BENCHMARK(BM_SaveKnownMap)->Unit(benchmark::kMillisecond);
+
+void BM_LoadKnownMap(benchmark::State& state) {
+  const Drive& drive = KitchenDrive();
+  if (!drive.model->SaveKnownMap(ArchiveDir()).ok()) {
+    state.SkipWithError("save failed");
+    return;
+  }
+  auto knowledge = knowledge::LoadKnowledge();
+  KnownMapStart start;
+  start.X_map_base = {{7.2, -3.5}, 0.0};
+  for (auto _ : state) {
+    auto model = WorldModel::CreateWithKnownMap(NoMotionFilter(), *knowledge, std::nullopt, ArchiveDir(), start);
+    if (!model.ok()) {
+      state.SkipWithError(std::string(model.status().message()).c_str());
+      break;
+    }
+    benchmark::DoNotOptimize(model);
+  }
+  std::filesystem::remove_all(ArchiveDir());
+}
+BENCHMARK(BM_LoadKnownMap)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace avs::offboard::world_model
