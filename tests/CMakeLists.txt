@@ -60,3 +60,36 @@ avs_cc_test(NAME search_scenario_test
   DEPS avs::test_process avs::protos gRPC::grpc++
   LABELS scenario TIMEOUT 900)
 add_dependencies(search_scenario_test avs-server avs-onboard)
+
+# Tests with recorded streams (DESIGN.md §10): the committed avs-onboard recording
+# tests/data/recordings/three_rooms.mcap (made by tools/record/record_three_rooms.sh)
+# replayed into the server's world model, and mutated into malformed telemetry.
+avs_cc_library(NAME telemetry_feed
+  SRCS support/telemetry_feed.cc
+  HDRS support/telemetry_feed.h
+  DEPS avs::world_model avs::knowledge avs::place_properties avs::mcap avs::recorder avs::protos avs::status
+       absl::strings absl::str_format)
+
+avs_cc_test(NAME recorded_stream_test
+  SRCS recorded_stream_test.cc
+  DEPS avs::telemetry_feed avs::world_model avs::sim_world avs::robot_config TIMEOUT 300)
+
+# Fuzz seeds cut from a recording, for telemetry_fuzz.
+avs_cc_binary(NAME telemetry_fuzz_corpus SRCS telemetry_fuzz_corpus_main.cc DEPS avs::telemetry_feed absl::strings absl::str_format)
+
+# libFuzzer target for the telemetry decode path (bytes -> avs.v1.Telemetry -> WorldModel::Add),
+# built only where the compiler supports -fsanitize=fuzzer (clang).
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS -fsanitize=fuzzer)
+set(CMAKE_REQUIRED_LINK_OPTIONS -fsanitize=fuzzer)
+check_cxx_source_compiles(
+  "#include <cstddef>\n#include <cstdint>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }"
+  AVS_HAVE_LIBFUZZER)
+unset(CMAKE_REQUIRED_FLAGS)
+unset(CMAKE_REQUIRED_LINK_OPTIONS)
+if(AVS_HAVE_LIBFUZZER)
+  add_executable(telemetry_fuzz telemetry_fuzz.cc)
+  target_compile_options(telemetry_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(telemetry_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(telemetry_fuzz PRIVATE avs::flags avs::telemetry_feed)
+endif()

@@ -65,13 +65,16 @@ absl::StatusOr<std::vector<Frontier>> FindFrontiers(const OccupancyGrid& grid, c
   auto state = [&](int x, int y) {
     return x < 0 || y < 0 || x >= w || y >= h ? CellState::kUnknown : states[static_cast<size_t>(y * w + x)];
   };
+  // What lies beyond a frontier is space the laser never saw. A cell it saw with evidence
+  // too mixed to call free or occupied (a wall face on a cell boundary, range noise) is
+  // not: it would put placeholders looking into walls.
+  auto unseen = [&](int x, int y) { return !grid.Observed({b.min.x + x, b.min.y + y}); };
   std::vector<uint8_t> frontier(static_cast<size_t>(w) * h, 0);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       if (state(x, y) != CellState::kFree) continue;
       frontier[static_cast<size_t>(y * w + x)] =
-          state(x + 1, y) == CellState::kUnknown || state(x - 1, y) == CellState::kUnknown ||
-          state(x, y + 1) == CellState::kUnknown || state(x, y - 1) == CellState::kUnknown;
+          unseen(x + 1, y) || unseen(x - 1, y) || unseen(x, y + 1) || unseen(x, y - 1);
     }
   }
 

@@ -3,7 +3,8 @@
 // 1997), where the place map puts its placeholders (paper §VI-A) and the
 // `frontier` baseline drives to.
 //
-// A frontier cell is a free cell with an unknown 4-neighbour. Frontier cells are
+// A frontier cell is a free cell with a never-observed 4-neighbour (a cell seen with
+// mixed evidence, neither free nor occupied, is not unexplored). Frontier cells are
 // clustered by 8-connectivity; a cluster narrower than min_width_m (its extent
 // along its principal axis, plus one cell) is dropped — a robot cannot look
 // through a gap narrower than that. For each cluster: the centroid, the cell

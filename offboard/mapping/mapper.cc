@@ -144,6 +144,14 @@ absl::StatusOr<ScanUpdate> Mapper::AddScan(const LaserScanSample& scan) {
     ++stats_.scans_rejected_no_odometry;
     return X_odom_base.status();
   }
+  // A scan the grid refuses (InsertScan below) must leave the mapper as it was: the state
+  // it changes on the way is saved here and put back then.
+  const std::optional<double> saved_stamp_s = last_scan_stamp_s_;
+  const int saved_expected_rays = expected_rays_;
+  const MapToOdom saved_map_to_odom = map_to_odom_;
+  const Matrix3 saved_covariance = covariance_;
+  const std::optional<Pose2> saved_X_odom_base = last_X_odom_base_;
+  const MapperStats saved_stats = stats_;
   last_scan_stamp_s_ = scan.stamp_s;
   expected_rays_ = static_cast<int>(scan.ranges_m.size());
   ++stats_.scans_processed;
@@ -214,6 +222,12 @@ absl::StatusOr<ScanUpdate> Mapper::AddScan(const LaserScanSample& scan) {
 
   if (insert) {
     if (absl::Status s = InsertScan(update.X_map_base, scan.X_base_laser.p, points, &grid_); !s.ok()) {
+      last_scan_stamp_s_ = saved_stamp_s;
+      expected_rays_ = saved_expected_rays;
+      map_to_odom_ = saved_map_to_odom;
+      covariance_ = saved_covariance;
+      last_X_odom_base_ = saved_X_odom_base;
+      stats_ = saved_stats;
       ++stats_.scans_rejected_map_extent;
       return s;
     }

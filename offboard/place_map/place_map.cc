@@ -359,6 +359,30 @@ absl::StatusOr<PlaceMapChanges> PlaceMap::Update(const Pose2& X_map_base, const 
       ++changes.paths_added;
     }
   }
+  // A new place is joined to the places near it that the robot could drive to in a straight
+  // line (every cell on the way traversable): a robot that comes back into a corridor away
+  // from the place it left by must not leave the corridor in two pieces.
+  if (changes.places_added > 0) {
+    const Place added = places_.back();
+    for (const Place& p : places_) {
+      if (p.id == added.id || Dist(p.position, added.position) > 1.6 * options_.place_spacing_m) continue;
+      const int64_t a = std::min(p.id, added.id), b = std::max(p.id, added.id);
+      if (std::any_of(paths_.begin(), paths_.end(), [&](const PlacePath& q) { return q.a == a && q.b == b; })) {
+        continue;
+      }
+      const double len = Dist(p.position, added.position);
+      const double step = 0.5 * costmap.resolution_m();
+      bool clear = true;
+      for (double s = 0; clear && s <= len; s += step) {
+        const double t = len > 0 ? s / len : 0;
+        clear = costmap.Traversable(costmap.CellAt({added.position.x + (p.position.x - added.position.x) * t,
+                                                    added.position.y + (p.position.y - added.position.y) * t}));
+      }
+      if (!clear) continue;
+      paths_.push_back({a, b, len, false});
+      ++changes.paths_added;
+    }
+  }
   if (at) current_place_ = at;
   // Doors where the robot drives, and along the paths it drove (a door's
   // jambs are often mapped only once the robot has seen both sides of the wall).
