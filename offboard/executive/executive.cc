@@ -811,6 +811,12 @@ SearchOutcome SearchExecutive::ExploreLoop(const std::string& name,
       }
     } else {
       failures = 0;
+      // Reached and still open where the robot stands: driving there again would change
+      // nothing (the next step looks around here anyway, and what it opens up gets new ids).
+      if (d == Drive::kReached && StillThere(id)) {
+        abandoned_placeholders_.push_back(id);
+        EmitNote(absl::StrCat(name, ": placeholder ", id, " stays open with the robot at it, dropped"));
+      }
     }
   }
   return Finish(avs::v1::SEARCH_STATE_FAILED, absl::StrCat("no end after ", options_.max_decisions, " decisions"));
