@@ -1,7 +1,8 @@
 # Onboard perception (DESIGN.md §5 "Perception"), off the RT thread: object
-# detection with ORB features, ratio test and RANSAC homographies against each
-# label's model images (firmware_config/models/models.yaml), positions from
-# depth; the detector's worker thread; the appearance descriptor for room
+# detection with ORB features (an image pyramid from twice the image's
+# resolution), ratio test with a depth-scale gate, RANSAC homographies, planar
+# pose and an appearance check against each label's model images
+# (firmware_config/models/models.yaml), positions from depth; the detector's worker thread; the appearance descriptor for room
 # categorisation and low-rate JPEG telemetry.
 avs_cc_library(NAME perception
   SRCS camera_geometry.cc object_models.cc hamming.cc object_detector.cc detector_worker.cc appearance.cc

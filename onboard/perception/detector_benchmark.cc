@@ -15,15 +15,34 @@
 // (cereal_box, stapler, mug), only one of which is there.
 // Negative views: random poses in cas_floor and three_rooms (no targets).
 //
+// Two view sets, each a benchmark of its own (BM_RenderedRecall/<set>):
+//   tuning    exactly the views above (seed 7): what the detector was
+//             developed against;
+//   held_out  views it never saw (--held_out_seed, default 20260613): the
+//             target elsewhere on the table (x offset ±0.35 m, ±0.03 m deep)
+//             turned by up to ±20°, each view's distance up to 0.1 m short of
+//             its bin's (0.5 m: up to 0.05 m beyond), its angle up to 5° less
+//             off-axis than its bin's (0°: ±5°), the pan-tilt unit off the
+//             target by up to ±10° pan and ±4° tilt (the target anywhere
+//             near the middle of the image, as in a search's views), other
+//             depth noise and other negative poses.
+// Bins are the nominal values, so a jittered view never counts in a nearer or
+// more frontal bin than its own. The held-out set runs last, so its figures
+// are the ones tools/bench/report.py keeps.
+//
 // Figures (user counters). Times are the CPU time of the detecting thread with
 // OpenCV's own threading off (cv::setNumThreads(0)), i.e. what one core
 // spends per frame, which the other users of this shared 2-core machine do
 // not inflate; the wall-clock time is reported beside each as <name>_wall.
+// Timing frames: every 8th target view and every 20th negative of both sets
+// (92 frames).
 //   detector_ms_per_frame              one Detect() for one label (the view's
-//                                      target; cereal_box in negative views)
-//                                      on 640×480, over 46 views (every 8th
-//                                      target view, every 20th negative)
+//                                      target; cereal_box in negative views):
+//                                      what a search's PROCESSVIEW asks for
 //   detector_ms_per_frame_3_labels     the three targets at once
+//   detector_ms_per_frame_landmarks    the landmark labels (every non-target
+//                                      label: what avs-onboard looks for while
+//                                      driving, at perception.landmark_rate_hz)
 //   detector_ms_per_frame_all_labels   "all landmarks" mode (21 labels)
 //   detector_recall_2m                 fraction of views with d ≤ 2 m and
 //                                      |θ| ≤ 30° ("facing") whose target is
@@ -31,13 +50,32 @@
 //   detector_recall_2m_<label>         the same per target
 //   detector_recall_2m_60deg           d ≤ 2 m, |θ| ≤ 60°
 //   detector_recall_3m_60deg           every view
+//   recall_d<cm>cm, recall_off<deg>deg per distance bin (all angles) and per
+//                                      angle bin (all distances)
+//   recall_facing_d<cm>cm              per distance bin, |θ| ≤ 30°
+//   detector_recall_2m_confident       as detector_recall_2m, counting only
+//                                      detections with confidence ≥ 0.5 (what
+//                                      the search executive acts on by default)
 //   detector_false_frame_rate          fraction of all frames (target views and
 //                                      negatives) with at least one false
 //                                      detection: a wrong label, or the right
 //                                      label more than 0.15 m from the truth
+//   detector_false_frame_rate_confident  the same for false detections with
+//                                      confidence ≥ 0.5
 //   detector_position_error_p50_m/_p90_m  of true positives
 // BM_MatchOneView times the matcher alone, AVX-512 and portable.
-// Run from the repo root: build/bin/detector_benchmark
+//
+// Run from the repo root: build/bin/detector_benchmark [--held_out_seed=N]
+// [--detector_options=FILE] [--no_depth] [--dump_dir=DIR] [benchmark flags].
+// --no_depth runs the recall benchmarks without the depth images (positions
+// from the models' sizes, no depth checks), as for a robot without a depth
+// camera or a view the depth camera does not cover.
+// --detector_options reads the detector's options from a YAML mapping with
+// the keys of object_detector.h (as under perception.detector in a robot
+// config) instead of the defaults. --dump_dir writes DIR/<set>_views.csv
+// (one line per frame: what was there, what was found) and a PNG of every
+// missed or falsely detected frame with the detections (green: true, red:
+// false) and the target's true centre (blue) drawn.
 #include <time.h>
 
 #include <algorithm>
@@ -51,14 +89,18 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "benchmark/benchmark.h"
+#include "onboard/common/config.h"
 #include "onboard/perception/hamming.h"
 #include "onboard/perception/object_detector.h"
 #include "onboard/perception/perception_testing.h"
+#include "opencv2/imgcodecs.hpp"
+#include "opencv2/imgproc.hpp"
 #include "tools/sim/render/rgb_camera.h"
 #include "tools/sim/world/world_file.h"
 
@@ -69,6 +111,9 @@ namespace render = avs::sim::render;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kTruePositiveRadiusM = 0.15;
+// The search executive acts on a detection of its target from this
+// confidence on (offboard/executive: detection_min_confidence's default).
+constexpr float kExecutiveMinConfidence = 0.5F;
 const std::vector<std::string> kTargets = {"cereal_box", "stapler", "mug"};
 
 [[noreturn]] void Die(const std::string& what) {
@@ -134,9 +179,35 @@ struct Frame {
   Rigid3 X_map_optical;
   std::string target;  // empty for negative views
   cv::Vec3d p_map_target;
-  double distance_m = 0.0;
-  double off_axis_deg = 0.0;
+  double distance_m = 0.0;    // the bin's (nominal) values
+  double off_axis_deg = 0.0;  // (signed)
+  double actual_distance_m = 0.0;
+  double actual_off_axis_deg = 0.0;
 };
+
+// A set of views: the seed of its random numbers (depth noise, negative
+// poses, jitter) and whether the target views are jittered (header comment).
+struct ViewSet {
+  const char* name;
+  bool jitter;
+};
+constexpr ViewSet kTuning{"tuning", false};
+constexpr ViewSet kHeldOut{"held_out", true};
+constexpr uint64_t kTuningSeed = 7;
+
+// Command-line options of this program (parsed before Google Benchmark's).
+struct ProgramOptions {
+  uint64_t held_out_seed = 20260613;
+  std::string dump_dir;
+  std::string detector_options;  // YAML file, object_detector.h keys
+  bool no_depth = false;         // recall without the depth images
+};
+ProgramOptions& Options() {
+  static ProgramOptions options;
+  return options;
+}
+
+uint64_t Seed(const ViewSet& set) { return set.jitter ? Options().held_out_seed : kTuningSeed; }
 
 // Renders one view; the depth image is rendered from the same camera and
 // given the Kinect's noise and range.
@@ -161,32 +232,50 @@ Frame Render(render::Renderer& renderer, const sim::World& world, const render::
 }
 
 // The robot at horizontal distance d from the target, θ off its front axis,
-// facing it, the pan-tilt unit pointing at the target's centre.
-std::vector<Frame> TargetViews(const std::string& target, std::mt19937_64& rng) {
+// facing it, the pan-tilt unit pointing at the target's centre (held out: near it).
+std::vector<Frame> TargetViews(const std::string& target, const ViewSet& set, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
   const sim::World lab = Check(sim::ParseWorld(kLabWorld, "bench_lab.yaml"), "lab world");
   sim::ObjectSpec spec;
   spec.id = "target";
   spec.label = *sim::ParseObjectLabel(target);
   spec.on = "table";
   spec.offset = {0.0, -0.22};
+  if (set.jitter) {
+    spec.offset = {uniform(-0.35, 0.35), -0.22 + uniform(-0.03, 0.03)};
+    spec.yaw_rad = uniform(-20.0, 20.0) * kDeg;
+  }
   const sim::World world = Check(sim::WithObjects(lab, {spec}), "target placement");
   const sim::Object& object = world.objects()[static_cast<size_t>(world.FindObject("target"))];
   const cv::Vec3d p_target(object.X_map_object.p.x, object.X_map_object.p.y, object.z_m + 0.5 * object.size_m[2]);
   render::Renderer renderer = Check(render::Renderer::Create(world), "renderer");
   const render::RgbCamera camera = Check(render::RgbCamera::Create(), "camera");
   std::vector<Frame> frames;
-  for (double d : {0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0}) {
-    for (double theta_deg : {0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0}) {
+  for (double d_bin : {0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0}) {
+    for (double theta_bin : {0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0}) {
+      double d = d_bin;
+      double theta_deg = theta_bin;
+      double pan = 0.0;
+      double tilt_offset = 0.0;
+      if (set.jitter) {
+        d = d_bin > 0.5 ? d_bin - uniform(0.0, 0.1) : d_bin + uniform(0.0, 0.05);
+        theta_deg = theta_bin == 0.0 ? uniform(-5.0, 5.0) : theta_bin - std::copysign(uniform(0.0, 5.0), theta_bin);
+        pan = uniform(-10.0, 10.0) * kDeg;
+        tilt_offset = uniform(-4.0, 4.0) * kDeg;
+      }
       // The object's front faces its local −y.
       const double front = object.X_map_object.yaw_rad - std::numbers::pi / 2 + theta_deg * kDeg;
       const sim::Vec2 p{p_target[0] + d * std::cos(front), p_target[1] + d * std::sin(front)};
       const double heading = std::atan2(p_target[1] - p.y, p_target[0] - p.x);
-      const double tilt = std::atan2(1.4 - p_target[2], d);  // positive looks down
-      Frame f = Render(renderer, world, camera, {p, heading}, 0.0, tilt, rng);
+      const double tilt = std::atan2(1.4 - p_target[2], d) + tilt_offset;  // positive looks down
+      Frame f = Render(renderer, world, camera, {p, heading}, pan, tilt, rng);
       f.target = target;
       f.p_map_target = p_target;
-      f.distance_m = d;
-      f.off_axis_deg = theta_deg;
+      f.distance_m = d_bin;
+      f.off_axis_deg = theta_bin;
+      f.actual_distance_m = d;
+      f.actual_off_axis_deg = theta_deg;
       frames.push_back(std::move(f));
     }
   }
@@ -213,36 +302,67 @@ std::vector<Frame> NegativeViews(const std::string& path, int n, std::mt19937_64
   return frames;
 }
 
+// The detector's options: the defaults, or --detector_options.
+DetectorOptions GetDetectorOptions() {
+  DetectorOptions options;
+  if (Options().detector_options.empty()) return options;
+  const common::ConfigDocument doc = Check(common::LoadConfigFile(Options().detector_options), "--detector_options");
+  common::ConfigReader r(doc);
+  ParseDetectorOptions(r, &options);
+  if (const absl::Status s = r.Finish(); !s.ok()) Die(std::string(s.message()));
+  return options;
+}
+
+std::shared_ptr<const ObjectDetector> GetDetector() {
+  static const std::shared_ptr<const ObjectDetector> detector =
+      Check(ObjectDetector::Create(testing::SimModels(), GetDetectorOptions()), "detector");
+  return detector;
+}
+
+// The landmark labels: every label that is not a target (avs-onboard's
+// default perception.landmark_labels).
+std::vector<std::string> LandmarkLabels() {
+  const ModelLibrary models = testing::SimModels();
+  std::vector<std::string> labels;
+  for (const ObjectModel& m : models.objects) {
+    if (!m.target) labels.push_back(m.label);
+  }
+  return labels;
+}
+
 struct Data {
-  std::shared_ptr<const ObjectDetector> detector;
   std::vector<Frame> positives;
   std::vector<Frame> negatives;
 };
 
-const Data& GetData() {
-  static const Data* data = [] {
+const Data& GetData(const ViewSet& set) {
+  static std::map<std::string, const Data*> sets;
+  const Data*& data = sets[set.name];
+  if (data == nullptr) {
     auto* d = new Data;
-    d->detector = Check(ObjectDetector::Create(testing::SimModels()), "detector");
-    std::mt19937_64 rng(7);
+    std::mt19937_64 rng(Seed(set));
     for (const std::string& target : kTargets) {
-      std::vector<Frame> views = TargetViews(target, rng);
+      std::vector<Frame> views = TargetViews(target, set, rng);
       std::move(views.begin(), views.end(), std::back_inserter(d->positives));
     }
     std::vector<Frame> cas = NegativeViews("tools/sim/worlds/cas_floor.yaml", 200, rng);
     std::vector<Frame> three = NegativeViews("tools/sim/worlds/three_rooms.yaml", 100, rng);
     std::move(cas.begin(), cas.end(), std::back_inserter(d->negatives));
     std::move(three.begin(), three.end(), std::back_inserter(d->negatives));
-    return d;
-  }();
+    data = d;
+  }
   return *data;
 }
 
-// A spread of frames for timing: every 8th target view and every 20th negative.
+// A spread of frames for timing: every 8th target view and every 20th
+// negative of both sets.
 std::vector<const Frame*> TimingFrames() {
-  const Data& data = GetData();
   std::vector<const Frame*> frames;
-  for (size_t i = 0; i < data.positives.size(); i += 8) frames.push_back(&data.positives[i]);
-  for (size_t i = 0; i < data.negatives.size(); i += 20) frames.push_back(&data.negatives[i]);
+  for (const ViewSet* set : {&kTuning, &kHeldOut}) {
+    const Data& data = GetData(*set);
+    for (size_t i = 0; i < data.positives.size(); i += 8) frames.push_back(&data.positives[i]);
+    for (size_t i = 0; i < data.negatives.size(); i += 20) frames.push_back(&data.negatives[i]);
+  }
   return frames;
 }
 
@@ -254,7 +374,7 @@ double ThreadCpuSeconds() {
 
 void TimeDetect(benchmark::State& state, const char* figure,
                 const std::function<LabelSelection(const Frame&)>& selection) {
-  const Data& data = GetData();
+  const std::shared_ptr<const ObjectDetector> detector = GetDetector();
   const std::vector<const Frame*> frames = TimingFrames();
   cv::setNumThreads(0);  // all of the detector's work on this thread
   size_t i = 0;
@@ -267,7 +387,7 @@ void TimeDetect(benchmark::State& state, const char* figure,
     DetectStats stats;
     const double cpu_start = ThreadCpuSeconds();
     const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<std::vector<Detection>> found = data.detector->Detect(f.image, f.depth, f.K, selection(f), &stats);
+    absl::StatusOr<std::vector<Detection>> found = detector->Detect(f.image, f.depth, f.K, selection(f), &stats);
     wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     cpu_s += ThreadCpuSeconds() - cpu_start;
     hypotheses += stats.hypotheses;
@@ -293,6 +413,12 @@ void BM_DetectThreeTargets(benchmark::State& state) {
   TimeDetect(state, "detector_ms_per_frame_3_labels", [](const Frame&) { return LabelSelection::Of(kTargets); });
 }
 BENCHMARK(BM_DetectThreeTargets)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_DetectLandmarks(benchmark::State& state) {
+  const LabelSelection landmarks = LabelSelection::Of(LandmarkLabels());
+  TimeDetect(state, "detector_ms_per_frame_landmarks", [&](const Frame&) { return landmarks; });
+}
+BENCHMARK(BM_DetectLandmarks)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_DetectAllLabels(benchmark::State& state) {
   TimeDetect(state, "detector_ms_per_frame_all_labels", [](const Frame&) { return LabelSelection::All(); });
@@ -330,10 +456,74 @@ double Percentile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(std::min<double>(v.size() - 1, std::floor(q * v.size())))];
 }
 
-// Precision and recall over every rendered view (one pass; the time is the
-// detector's over all frames).
-void BM_RenderedRecall(benchmark::State& state) {
-  const Data& data = GetData();
+// --dump_dir: one CSV line per frame, and a picture of each frame that went wrong.
+class Dump {
+ public:
+  explicit Dump(const ViewSet& set) : set_(set.name) {
+    if (Options().dump_dir.empty()) return;
+    const std::string path = Options().dump_dir + "/" + set_ + "_views.csv";
+    csv_ = std::fopen(path.c_str(), "w");
+    if (csv_ == nullptr) Die("cannot write " + path);
+    std::fprintf(csv_,
+                 "frame,target,distance_bin_m,off_axis_bin_deg,distance_m,off_axis_deg,found,false_detections,"
+                 "detections\n");
+  }
+  ~Dump() {
+    if (csv_ != nullptr) std::fclose(csv_);
+  }
+  Dump(const Dump&) = delete;
+  Dump& operator=(const Dump&) = delete;
+
+  // `truth[i]`: whether detection i is a true positive.
+  void Add(int index, const Frame& f, const std::vector<Detection>& found, const std::vector<bool>& truth, bool hit) {
+    if (csv_ == nullptr) return;
+    int false_detections = 0;
+    std::string detections;
+    for (size_t i = 0; i < found.size(); ++i) {
+      const Detection& d = found[i];
+      if (!truth[i]) ++false_detections;
+      const double error = cv::norm(*d.p_frame_m - f.p_map_target);
+      char item[200];
+      std::snprintf(item, sizeof item, "%s%s/%s inliers %d conf %.2f err %.2fm", detections.empty() ? "" : "; ",
+                    d.label.c_str(), d.face.c_str(), d.inliers, d.confidence, f.target.empty() ? -1.0 : error);
+      detections += item;
+    }
+    std::fprintf(csv_, "%d,%s,%.2f,%.0f,%.3f,%.1f,%d,%d,\"%s\"\n", index, f.target.empty() ? "-" : f.target.c_str(),
+                 f.distance_m, f.off_axis_deg, f.actual_distance_m, f.actual_off_axis_deg, hit ? 1 : 0,
+                 false_detections, detections.c_str());
+    const bool missed = !f.target.empty() && !hit;
+    if (!missed && false_detections == 0) return;
+    cv::Mat picture = f.image.clone();
+    for (size_t i = 0; i < found.size(); ++i) {
+      std::vector<cv::Point> quad;
+      for (const cv::Point2f& p : found[i].quad_px) quad.emplace_back(cvRound(p.x), cvRound(p.y));
+      const cv::Scalar colour = truth[i] ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255);
+      cv::polylines(picture, quad, true, colour, 1);
+      cv::putText(picture, found[i].label, quad[0], cv::FONT_HERSHEY_PLAIN, 1.0, colour);
+    }
+    if (!f.target.empty()) {
+      const cv::Vec3d p = f.X_map_optical.Inverse() * f.p_map_target;
+      if (const std::optional<cv::Point2d> px = Project(f.K, p)) {
+        cv::drawMarker(picture, cv::Point(cvRound(px->x), cvRound(px->y)), cv::Scalar(255, 0, 0), cv::MARKER_CROSS, 12);
+      }
+    }
+    char name[200];
+    std::snprintf(name, sizeof name, "/%s_%03d_%s_d%03d_t%+03d.png", set_.c_str(), index,
+                  f.target.empty() ? "negative" : f.target.c_str(), static_cast<int>(std::lround(f.distance_m * 100)),
+                  static_cast<int>(f.off_axis_deg));
+    cv::imwrite(Options().dump_dir + name, picture);
+  }
+
+ private:
+  std::string set_;
+  std::FILE* csv_ = nullptr;
+};
+
+// Precision and recall over every rendered view of a set (one pass; the time
+// is the detector's over all frames).
+void BM_RenderedRecall(benchmark::State& state, const ViewSet& set) {
+  const std::shared_ptr<const ObjectDetector> detector = GetDetector();
+  const Data& data = GetData(set);
   struct Tally {
     int views = 0;
     int found = 0;
@@ -341,6 +531,7 @@ void BM_RenderedRecall(benchmark::State& state) {
   };
   std::map<std::string, Tally> recall;  // by figure name
   int false_frames = 0;
+  int confident_false_frames = 0;
   int frames = 0;
   std::vector<double> position_errors;
   std::map<std::string, int> false_by_label;
@@ -348,56 +539,112 @@ void BM_RenderedRecall(benchmark::State& state) {
     recall.clear();
     false_by_label.clear();
     false_frames = 0;
+    confident_false_frames = 0;
     frames = 0;
     position_errors.clear();
+    Dump dump(set);
     auto run = [&](const Frame& f) {
-      ++frames;
+      const int index = frames++;
       absl::StatusOr<std::vector<Detection>> found =
-          data.detector->Detect(f.image, f.depth, f.K, LabelSelection::Of(kTargets));
+          detector->Detect(f.image, Options().no_depth ? cv::Mat() : f.depth, f.K, LabelSelection::Of(kTargets));
       if (!found.ok()) Die(std::string(found.status().message()));
       LocateInFrame(f.X_map_optical, &*found);
       bool hit = false;
-      bool false_detection = false;
+      bool confident_hit = false;
+      bool confident_false = false;
+      std::vector<bool> truth;
       for (const Detection& d : *found) {
         const double error = cv::norm(*d.p_frame_m - f.p_map_target);
-        if (!f.target.empty() && d.label == f.target && error <= kTruePositiveRadiusM) {
+        truth.push_back(!f.target.empty() && d.label == f.target && error <= kTruePositiveRadiusM);
+        const bool confident = d.confidence >= kExecutiveMinConfidence;
+        if (truth.back()) {
           if (!hit) position_errors.push_back(error);
           hit = true;
+          confident_hit = confident_hit || confident;
         } else {
-          false_detection = true;
           ++false_by_label[d.label];
+          confident_false = confident_false || confident;
         }
       }
-      if (false_detection) ++false_frames;
+      if (std::find(truth.begin(), truth.end(), false) != truth.end()) ++false_frames;
+      if (confident_false) ++confident_false_frames;
+      dump.Add(index, f, *found, truth, hit);
       if (f.target.empty()) return;
-      auto count = [&](const std::string& name) {
+      auto count = [&](const std::string& name, bool found) {
         ++recall[name].views;
-        if (hit) ++recall[name].found;
+        if (found) ++recall[name].found;
       };
       const double off = std::abs(f.off_axis_deg);
+      const std::string d_cm = std::to_string(static_cast<int>(std::lround(f.distance_m * 100)));
       if (f.distance_m <= 2.0 && off <= 30.0) {
-        count("detector_recall_2m");
-        count("detector_recall_2m_" + f.target);
+        count("detector_recall_2m", hit);
+        count("detector_recall_2m_" + f.target, hit);
+        count("detector_recall_2m_confident", confident_hit);
       }
-      if (f.distance_m <= 2.0) count("detector_recall_2m_60deg");
-      count("detector_recall_3m_60deg");
-      count("recall_d" + std::to_string(static_cast<int>(std::lround(f.distance_m * 100))) + "cm");
-      count("recall_off" + std::to_string(static_cast<int>(off)) + "deg");
+      if (off <= 30.0) count("recall_facing_d" + d_cm + "cm", hit);
+      if (f.distance_m <= 2.0) count("detector_recall_2m_60deg", hit);
+      count("detector_recall_3m_60deg", hit);
+      count("recall_d" + d_cm + "cm", hit);
+      count("recall_off" + std::to_string(static_cast<int>(off)) + "deg", hit);
     };
     for (const Frame& f : data.positives) run(f);
     for (const Frame& f : data.negatives) run(f);
   }
   for (const auto& [name, tally] : recall) state.counters[name] = tally.Rate();
   state.counters["detector_false_frame_rate"] = static_cast<double>(false_frames) / frames;
+  state.counters["detector_false_frame_rate_confident"] = static_cast<double>(confident_false_frames) / frames;
   state.counters["detector_position_error_p50_m"] = Percentile(position_errors, 0.5);
   state.counters["detector_position_error_p90_m"] = Percentile(position_errors, 0.9);
   state.counters["frames_target"] = static_cast<double>(data.positives.size());
   state.counters["frames_negative"] = static_cast<double>(data.negatives.size());
+  state.counters["seed"] = static_cast<double>(Seed(set));
   for (const auto& [label, n] : false_by_label) state.counters["false_" + label] = n;
 }
-BENCHMARK(BM_RenderedRecall)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_RenderedRecall, tuning, kTuning)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_RenderedRecall, held_out, kHeldOut)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Takes this program's own flags out of argv; false (after a message) on a bad one.
+bool ParseProgramFlags(int* argc, char** argv) {
+  int kept = 1;
+  for (int i = 1; i < *argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--held_out_seed=", 0) == 0) {
+      const std::string value = arg.substr(16);
+      char* end = nullptr;
+      const unsigned long long seed = std::strtoull(value.c_str(), &end, 10);
+      if (value.empty() || *end != '\0' || value[0] == '-') {
+        std::fprintf(stderr, "detector_benchmark: --held_out_seed wants a non-negative integer, got '%s'\n",
+                     value.c_str());
+        return false;
+      }
+      Options().held_out_seed = seed;
+    } else if (arg.rfind("--detector_options=", 0) == 0) {
+      Options().detector_options = arg.substr(19);
+    } else if (arg == "--no_depth") {
+      Options().no_depth = true;
+    } else if (arg.rfind("--dump_dir=", 0) == 0) {
+      Options().dump_dir = arg.substr(11);
+      if (Options().dump_dir.empty()) {
+        std::fprintf(stderr, "detector_benchmark: --dump_dir wants a directory\n");
+        return false;
+      }
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  *argc = kept;
+  return true;
+}
 
 }  // namespace
 }  // namespace avs::onboard::perception
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (!avs::onboard::perception::ParseProgramFlags(&argc, argv)) return 2;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  benchmark::AddCustomContext("held_out_seed", std::to_string(avs::onboard::perception::Options().held_out_seed));
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

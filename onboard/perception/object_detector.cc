@@ -31,6 +31,8 @@ struct PreparedLabel {
     std::string source;
     cv::Size size_px;
     std::vector<cv::Point2f> points_px;
+    std::vector<float> patch_px;  // per keypoint: its ORB patch in model pixels (its level's scale)
+    cv::Mat grey;                 // the image, for the appearance check
     int first_row = 0;
     int num_rows = 0;
   };
@@ -58,13 +60,17 @@ void ForEachOption(Options& o, F&& f) {
   f("scene_candidate_factor", &o.scene_candidate_factor, Range{1, 10});
   f("orb_patch_px", &o.orb_patch_px, Range{9, 63});
   f("orb_levels", &o.orb_levels, Range{1, 16});
-  f("orb_scale_factor", &o.orb_scale_factor, Range{1.05, 2.0});
+  f("orb_scale_factor", &o.orb_scale_factor, Range{1.05, 4.0});
+  f("scene_upsample", &o.scene_upsample, Range{1.0, 3.0});
   f("fast_threshold", &o.fast_threshold, Range{1, 100});
   f("ratio", &o.ratio, Range{0.3, 1.0});
+  f("match_depth_tolerance", &o.match_depth_tolerance, Range{1.0, 100.0});
+  f("ransac_min_inliers", &o.ransac_min_inliers, Range{4, 1000});
   f("min_inliers", &o.min_inliers, Range{6, 1000});
   f("min_inlier_fraction", &o.min_inlier_fraction, Range{0.0, 1.0});
   f("ransac_reprojection_px", &o.ransac_reprojection_px, Range{0.5, 50.0});
   f("ransac_max_iterations", &o.ransac_max_iterations, Range{10, 100000});
+  f("ransac_hypotheses_per_view", &o.ransac_hypotheses_per_view, Range{1, 16});
   f("refine_iterations", &o.refine_iterations, Range{0, 10});
   f("refine_radius_px", &o.refine_radius_px, Range{0.5, 50.0});
   f("refine_max_hamming", &o.refine_max_hamming, Range{0, 256});
@@ -73,7 +79,9 @@ void ForEachOption(Options& o, F&& f) {
   f("min_edge_px", &o.min_edge_px, Range{1.0, 1e4});
   f("max_opposite_edge_ratio", &o.max_opposite_edge_ratio, Range{1.0, 100.0});
   f("max_aspect_change", &o.max_aspect_change, Range{1.0, 100.0});
+  f("max_view_angle_deg", &o.max_view_angle_deg, Range{10.0, 90.0});
   f("min_model_coverage", &o.min_model_coverage, Range{0.0, 1.0});
+  f("min_appearance_ncc", &o.min_appearance_ncc, Range{-1.0, 1.0});
   f("min_range_m", &o.min_range_m, Range{0.01, 100.0});
   f("max_range_m", &o.max_range_m, Range{0.02, 1000.0});
   f("depth_scale_tolerance", &o.depth_scale_tolerance, Range{1.0, 10.0});
@@ -82,8 +90,14 @@ void ForEachOption(Options& o, F&& f) {
   f("cross_label_iou", &o.cross_label_iou, Range{0.0, 1.0});
 }
 
-// A depth plane further than this from the PnP face normal is not trusted.
+// A depth plane further than this from the PnP face normal means the pose is
+// wrong (step 5).
 constexpr double kMaxNormalDisagreementRad = 30.0 * std::numbers::pi / 180.0;
+// Least spread of depth readings (standard deviation, two directions) to fit
+// a face's plane to them (PlaneNormal).
+constexpr double kMinPlaneSpreadM = 0.004;
+// Depth readings read inside a face, at most (about).
+constexpr double kMaxDepthSamples = 4096.0;
 // Contrast below which a window counts as flat when normalising cornerness.
 constexpr float kMinContrastGrey = 4.0F;
 
@@ -94,39 +108,101 @@ cv::Mat ToGrey(const cv::Mat& image) {
   return grey;
 }
 
-// The image's ORB features. ORB keeps the keypoints with the highest Harris
-// response, which grows with the fourth power of local contrast, so a dimly
-// lit object (a face turned from the light) loses its keypoints to bright
-// clutter. Instead scene_candidate_factor times as many candidates are
-// detected, each response is divided by σ⁴ with σ the grey-level standard
-// deviation in a patch-sized window around the keypoint (at least
-// kMinContrastGrey), and the scene_max_features best of that
-// contrast-normalised cornerness are described.
-void SceneFeatures(const cv::Mat& grey, const DetectorOptions& o, std::vector<cv::KeyPoint>* keypoints,
-                   cv::Mat* descriptors) {
-  const int candidates = o.scene_max_features * o.scene_candidate_factor;
-  cv::Ptr<cv::ORB> orb = cv::ORB::create(candidates, static_cast<float>(o.orb_scale_factor), o.orb_levels,
-                                         o.orb_patch_px, 0, 2, cv::ORB::HARRIS_SCORE, o.orb_patch_px, o.fast_threshold);
-  std::vector<cv::KeyPoint> all;
-  orb->detect(grey, all);
-  if (static_cast<int>(all.size()) > o.scene_max_features && o.scene_candidate_factor > 1) {
-    cv::Mat g;
-    grey.convertTo(g, CV_32F);
-    cv::Mat mean;
-    cv::Mat mean_sq;
-    cv::blur(g, mean, cv::Size(o.orb_patch_px, o.orb_patch_px));
-    cv::blur(g.mul(g), mean_sq, cv::Size(o.orb_patch_px, o.orb_patch_px));
-    for (cv::KeyPoint& k : all) {
-      const int x = std::clamp(cvRound(k.pt.x), 0, grey.cols - 1);
-      const int y = std::clamp(cvRound(k.pt.y), 0, grey.rows - 1);
-      const float m = mean.at<float>(y, x);
-      const float variance = std::max(mean_sq.at<float>(y, x) - m * m, kMinContrastGrey * kMinContrastGrey);
-      k.response /= variance * variance;
+// Grey-level variance in the patch × patch window centred on `k` (clipped to
+// the image).
+float LocalVariance(const cv::Mat& grey, const cv::KeyPoint& k, int patch) {
+  const int half = patch / 2;
+  const int x0 = std::max(0, cvRound(k.pt.x) - half);
+  const int x1 = std::min(grey.cols - 1, cvRound(k.pt.x) + half);
+  const int y0 = std::max(0, cvRound(k.pt.y) - half);
+  const int y1 = std::min(grey.rows - 1, cvRound(k.pt.y) + half);
+  int64_t sum = 0;
+  int64_t sum_sq = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const uint8_t* row = grey.ptr<uint8_t>(y);
+    for (int x = x0; x <= x1; ++x) {
+      sum += row[x];
+      sum_sq += row[x] * row[x];
     }
   }
-  if (static_cast<int>(all.size()) > o.scene_max_features) cv::KeyPointsFilter::retainBest(all, o.scene_max_features);
-  orb->compute(grey, all, *descriptors);
-  *keypoints = std::move(all);
+  const double n = static_cast<double>((x1 - x0 + 1) * (y1 - y0 + 1));
+  const double mean = static_cast<double>(sum) / n;
+  return static_cast<float>(static_cast<double>(sum_sq) / n - mean * mean);
+}
+
+// The scales of the image's pyramid levels: scene_upsample, then down by
+// orb_scale_factor per level, orb_levels of them, while a level still has
+// room for a keypoint inside its border.
+std::vector<double> ScenePyramidScales(cv::Size image, const DetectorOptions& o) {
+  std::vector<double> scales;
+  double s = o.scene_upsample;
+  for (int k = 0; k < o.orb_levels; ++k, s /= o.orb_scale_factor) {
+    if (std::min(image.width, image.height) * s <= 2.0 * o.orb_patch_px + 1) break;
+    scales.push_back(s);
+  }
+  return scales;
+}
+
+// The image's ORB features over its own scale pyramid (ScenePyramidScales;
+// resampled bilinearly up, by area averaging down), each level's keypoints
+// detected and described on that level alone with a single-level ORB, so that
+// the pyramid may start above the image's resolution: a face a few tens of
+// pixels tall gets keypoints whose patch lies inside it only there, which
+// is what lets the detector see small objects from 1.5–3 m. Level k keeps
+// scene_max_features · s_k / Σ s of the features, chosen by contrast-
+// normalised cornerness: ORB ranks by Harris response, which grows with the
+// fourth power of local contrast, so a dimly lit object (a face turned from
+// the light) would lose its keypoints to bright clutter; instead
+// scene_candidate_factor times as many candidates are detected and each
+// response is divided by σ⁴, σ the grey-level standard deviation in the
+// keypoint's patch (at least kMinContrastGrey). Keypoints are returned in
+// image pixels with `size` the patch in image pixels and `octave` the level.
+void SceneFeatures(const cv::Mat& grey, const DetectorOptions& o, std::vector<cv::KeyPoint>* keypoints,
+                   cv::Mat* descriptors) {
+  const std::vector<double> scales = ScenePyramidScales(grey.size(), o);
+  double sum = 0.0;
+  for (double s : scales) sum += s;
+  std::vector<cv::Mat> blocks;
+  keypoints->clear();
+  for (size_t level_index = 0; level_index < scales.size(); ++level_index) {
+    const double s = scales[level_index];
+    cv::Mat level = grey;
+    if (s != 1.0) {
+      cv::resize(grey, level, cv::Size(cvRound(grey.cols * s), cvRound(grey.rows * s)), 0, 0,
+                 s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
+    }
+    const int budget = std::max(1, static_cast<int>(std::lround(o.scene_max_features * s / sum)));
+    // Resampling up by s spreads each edge over s times as many pixels, so
+    // the grey-level steps FAST sees across its ring shrink by about s.
+    const int fast_threshold = std::max(1, static_cast<int>(std::lround(o.fast_threshold / std::max(1.0, s))));
+    cv::Ptr<cv::ORB> orb = cv::ORB::create(budget * o.scene_candidate_factor, 1.2F, 1, o.orb_patch_px, 0, 2,
+                                           cv::ORB::HARRIS_SCORE, o.orb_patch_px, fast_threshold);
+    std::vector<cv::KeyPoint> level_keypoints;
+    orb->detect(level, level_keypoints);
+    if (static_cast<int>(level_keypoints.size()) > budget) {
+      if (o.scene_candidate_factor > 1) {
+        constexpr float kMinVariance = kMinContrastGrey * kMinContrastGrey;
+        for (cv::KeyPoint& k : level_keypoints) {
+          const float variance = std::max(LocalVariance(level, k, o.orb_patch_px), kMinVariance);
+          k.response /= variance * variance;
+        }
+      }
+      cv::KeyPointsFilter::retainBest(level_keypoints, budget);
+    }
+    cv::Mat level_descriptors;
+    orb->compute(level, level_keypoints, level_descriptors);
+    for (cv::KeyPoint& k : level_keypoints) {
+      // Level pixel centre x is image pixel (x + 0.5) / s − 0.5.
+      k.pt.x = static_cast<float>((k.pt.x + 0.5) / s - 0.5);
+      k.pt.y = static_cast<float>((k.pt.y + 0.5) / s - 0.5);
+      k.size = static_cast<float>(o.orb_patch_px / s);
+      k.octave = static_cast<int>(level_index);
+      keypoints->push_back(k);
+    }
+    if (!level_descriptors.empty()) blocks.push_back(level_descriptors);
+  }
+  descriptors->release();
+  if (!blocks.empty()) cv::vconcat(blocks, *descriptors);
 }
 
 // ORB features of a model image over its own scale pyramid: the image shrunk
@@ -134,16 +210,20 @@ void SceneFeatures(const cv::Mat& grey, const DetectorOptions& o, std::vector<cv
 // model_min_long_side_px, each level padded with its mean grey by the ORB
 // patch size so that keypoints reach the face's edges at every scale (ORB's
 // internal pyramid would lose a border of a patch per level, i.e. almost all
-// of a small level). Level k keeps up to model_max_features · s_k / Σ s
-// keypoints (s_k its scale, at least 12). Points are in the image's pixels.
-cv::Mat ModelPyramidFeatures(const cv::Mat& grey, const DetectorOptions& o, std::vector<cv::Point2f>* points) {
+// of a small level). Level k keeps up to model_max_features · √s_k / Σ √s
+// keypoints (s_k its scale, at least 12): small levels, which only distant
+// faces match, keep more than a share proportional to their scale would give
+// them, large ones (which have many more corners) fewer. Points are in the
+// image's pixels, and so is each keypoint's patch size (orb_patch_px / s_k).
+cv::Mat ModelPyramidFeatures(const cv::Mat& grey, const DetectorOptions& o, std::vector<cv::Point2f>* points,
+                             std::vector<float>* patch_px) {
   std::vector<double> scales;
   for (double s = 1.0; s * std::max(grey.cols, grey.rows) >= o.model_min_long_side_px; s /= o.model_pyramid_scale) {
     scales.push_back(s);
   }
   if (scales.empty()) scales.push_back(1.0);  // a small image: one level as it is
   double sum = 0.0;
-  for (double s : scales) sum += s;
+  for (double s : scales) sum += std::sqrt(s);
   std::vector<cv::Mat> blocks;
   for (double s : scales) {
     cv::Mat level = grey;
@@ -156,7 +236,7 @@ cv::Mat ModelPyramidFeatures(const cv::Mat& grey, const DetectorOptions& o, std:
     cv::Mat padded;
     cv::copyMakeBorder(level, padded, o.orb_patch_px, o.orb_patch_px, o.orb_patch_px, o.orb_patch_px,
                        cv::BORDER_CONSTANT, cv::mean(level));
-    const int budget = std::max(12, static_cast<int>(std::lround(o.model_max_features * s / sum)));
+    const int budget = std::max(12, static_cast<int>(std::lround(o.model_max_features * std::sqrt(s) / sum)));
     std::vector<cv::KeyPoint> keypoints;
     cv::Mat descriptors;
     cv::ORB::create(budget, 1.2F, 1, o.orb_patch_px, 0, 2, cv::ORB::HARRIS_SCORE, o.orb_patch_px, o.fast_threshold)
@@ -165,6 +245,7 @@ cv::Mat ModelPyramidFeatures(const cv::Mat& grey, const DetectorOptions& o, std:
       // Level pixel centre x is model pixel (x + 0.5) / s − 0.5.
       points->emplace_back(static_cast<float>((k.pt.x - o.orb_patch_px + 0.5) / sx - 0.5),
                            static_cast<float>((k.pt.y - o.orb_patch_px + 0.5) / sy - 0.5));
+      patch_px->push_back(static_cast<float>(o.orb_patch_px / std::sqrt(sx * sy)));
     }
     if (!descriptors.empty()) blocks.push_back(descriptors);
   }
@@ -231,9 +312,20 @@ std::string CheckQuad(const std::array<cv::Point2d, 4>& q, cv::Size model_px, cv
   return {};
 }
 
+// The depth reading at pixel (u, v) in metres, or NaN if there is none or it
+// is outside [min_range_m, max_range_m].
+double DepthM(const cv::Mat& depth, int u, int v, const DetectorOptions& o) {
+  const double z =
+      depth.type() == CV_16UC1 ? 0.001 * depth.at<uint16_t>(v, u) : static_cast<double>(depth.at<float>(v, u));
+  return std::isfinite(z) && z > 0.0 && z >= o.min_range_m && z <= o.max_range_m
+             ? z
+             : std::numeric_limits<double>::quiet_NaN();
+}
+
 // The valid depth readings inside `region` (a convex quad in pixels) as
 // camera_optical points, metres; readings outside [min_range_m, max_range_m]
-// are not valid.
+// are not valid. A large region is sampled on a regular grid of about
+// kMaxDepthSamples pixels.
 std::vector<cv::Vec3d> DepthPoints(const cv::Mat& depth, const CameraIntrinsics& K,
                                    const std::array<cv::Point2d, 4>& region, const DetectorOptions& o) {
   std::vector<cv::Vec3d> points;
@@ -249,17 +341,15 @@ std::vector<cv::Vec3d> DepthPoints(const cv::Mat& depth, const CameraIntrinsics&
   std::array<cv::Point, 4> local;
   for (size_t i = 0; i < 4; ++i) local[i] = poly[i] - box.tl();
   cv::fillConvexPoly(mask, local.data(), 4, cv::Scalar(255));
-  const bool millimetres = depth.type() == CV_16UC1;
-  for (int r = 0; r < box.height; ++r) {
+  const int stride = std::max(1, static_cast<int>(std::ceil(std::sqrt(box.area() / kMaxDepthSamples))));
+  for (int r = stride / 2; r < box.height; r += stride) {
     const uint8_t* m = mask.ptr<uint8_t>(r);
-    for (int c = 0; c < box.width; ++c) {
+    for (int c = stride / 2; c < box.width; c += stride) {
       if (!m[c]) continue;
       const int u = box.x + c;
       const int v = box.y + r;
-      const double z = millimetres ? 0.001 * depth.at<uint16_t>(v, u) : static_cast<double>(depth.at<float>(v, u));
-      if (std::isfinite(z) && z > 0.0 && z >= o.min_range_m && z <= o.max_range_m) {
-        points.push_back(BackProject(K, cv::Point2d(u, v), z));
-      }
+      const double z = DepthM(depth, u, v, o);
+      if (!std::isnan(z)) points.push_back(BackProject(K, cv::Point2d(u, v), z));
     }
   }
   return points;
@@ -275,8 +365,11 @@ double MedianZ(const std::vector<cv::Vec3d>& points) {
 }
 
 // The normal (unit, pointing away from the camera) of the plane through
-// `points`, or nullopt unless they spread over at least 2 cm in two
-// directions and lie on a plane (least variance under a tenth of the next).
+// `points`, or nullopt unless they spread in two directions (standard
+// deviation at least kMinPlaneSpreadM, i.e. over about 1.4 cm: a small face
+// seen obliquely, such as a box's top, still qualifies) and lie on a plane
+// (least variance under a tenth of the next, which depth noise larger than
+// the spread fails).
 std::optional<cv::Vec3d> PlaneNormal(const std::vector<cv::Vec3d>& points) {
   if (points.size() < 10) return std::nullopt;
   cv::Vec3d mean(0, 0, 0);
@@ -291,7 +384,7 @@ std::optional<cv::Vec3d> PlaneNormal(const std::vector<cv::Vec3d>& points) {
   cv::Vec3d values;
   cv::Matx33d vectors;
   cv::eigen(cov, values, vectors);  // descending; rows are eigenvectors
-  if (values[1] < 0.01 * 0.01 || values[2] > 0.1 * values[1]) return std::nullopt;
+  if (values[1] < kMinPlaneSpreadM * kMinPlaneSpreadM || values[2] > 0.1 * values[1]) return std::nullopt;
   cv::Vec3d n(vectors(2, 0), vectors(2, 1), vectors(2, 2));
   return n[2] < 0.0 ? -n : n;
 }
@@ -362,7 +455,9 @@ struct Frame {
   const cv::Mat& image;
   const cv::Mat& depth;
   const CameraIntrinsics& K;
-  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat grey;
+  std::vector<cv::KeyPoint> keypoints;  // size: the ORB patch in image pixels
+  std::vector<float> keypoint_depth_m;  // per keypoint; NaN without a reading
   cv::Mat descriptors;
   BinaryDescriptors matchable;  // the descriptors laid out for MutualKnn2
 };
@@ -384,14 +479,105 @@ struct PointPairs {
 cv::Mat FitHomography(const PointPairs& pairs, const DetectorOptions& o, std::vector<uint8_t>* inlier) {
   if (pairs.size() < 4) return {};
   try {
-    // USAC (OpenCV's universal RANSAC: PROSAC sampling, local optimisation)
-    // finds the same consensus as classic RANSAC tens of times faster when
-    // the inlier ratio is low, which is the usual case here.
-    return cv::findHomography(pairs.model, pairs.image, cv::USAC_DEFAULT, o.ransac_reprojection_px, *inlier,
+    // USAC (OpenCV's universal RANSAC) with PROSAC sampling — the pairs
+    // come best first, so samples are drawn from the most distinctive
+    // matches before the rest — and local optimisation: it finds a small
+    // consensus among many outliers (a distant face in clutter) in far fewer
+    // iterations than uniform sampling.
+    return cv::findHomography(pairs.model, pairs.image, cv::USAC_PROSAC, o.ransac_reprojection_px, *inlier,
                               o.ransac_max_iterations, 0.995);
   } catch (const cv::Exception&) {
     return {};  // degenerate point sets (e.g. all collinear)
   }
+}
+
+// The appearance check's working resolution: the quad's bounding box is
+// resampled to at most this many pixels on its longer side.
+constexpr double kAppearanceMaxSidePx = 96.0;
+// Fewer pixels than this inside the quad (or a flat image or model there)
+// give no correlation.
+constexpr int kMinAppearancePixels = 24;
+constexpr double kMinAppearanceVariance = 4.0;  // grey levels²
+
+// Zero-mean normalised cross-correlation between the image inside `quad` and
+// the model image mapped there by H_image_model (step 5), both grey, at a
+// resolution where the quad's bounding box is at most kAppearanceMaxSidePx
+// long; the model image is first shrunk by area averaging to about the size
+// it has there, as a camera would see it. The pixels next to the quad's
+// edges, which mix the face with what is behind it, are left out. NaN when
+// there is no correlation to compute.
+double AppearanceNcc(const cv::Mat& grey, const cv::Mat& model_grey, const cv::Matx33d& H_image_model,
+                     const std::array<cv::Point2f, 4>& quad) {
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  const cv::Rect box =
+      cv::boundingRect(std::vector<cv::Point2f>(quad.begin(), quad.end())) & cv::Rect(0, 0, grey.cols, grey.rows);
+  if (box.width < 3 || box.height < 3) return kNan;
+  const double r = std::min(1.0, kAppearanceMaxSidePx / std::max(box.width, box.height));
+  cv::Mat scene = grey(box);
+  if (r < 1.0) {
+    cv::resize(grey(box), scene, cv::Size(std::max(1, cvRound(box.width * r)), std::max(1, cvRound(box.height * r))), 0,
+               0, cv::INTER_AREA);
+  }
+  // Image pixel → working pixel: x' = (x − box.x + 0.5) · rx − 0.5.
+  const double rx = static_cast<double>(scene.cols) / box.width;
+  const double ry = static_cast<double>(scene.rows) / box.height;
+  const cv::Matx33d S(rx, 0, (0.5 - box.x) * rx - 0.5, 0, ry, (0.5 - box.y) * ry - 0.5, 0, 0, 1);
+  // The model's linear scale in the working image.
+  std::array<cv::Point2d, 4> q;
+  for (size_t i = 0; i < 4; ++i) q[i] = quad[i];
+  const double m = std::sqrt(std::abs(PolygonArea(q)) * rx * ry / model_grey.size().area());
+  cv::Mat model = model_grey;
+  cv::Matx33d M = cv::Matx33d::eye();  // working model pixel → model pixel
+  if (m < 1.0) {
+    cv::resize(model_grey, model,
+               cv::Size(std::max(1, cvRound(model_grey.cols * m)), std::max(1, cvRound(model_grey.rows * m))), 0, 0,
+               cv::INTER_AREA);
+    const double mx = static_cast<double>(model.cols) / model_grey.cols;
+    const double my = static_cast<double>(model.rows) / model_grey.rows;
+    M = cv::Matx33d(1 / mx, 0, 0.5 / mx - 0.5, 0, 1 / my, 0.5 / my - 0.5, 0, 0, 1);
+  }
+  const cv::Matx33d W = S * H_image_model * M;
+  cv::Mat warped;
+  cv::Mat mask;
+  cv::warpPerspective(model, warped, W, scene.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(cv::Mat(model.size(), CV_8UC1, cv::Scalar(255)), mask, W, scene.size(), cv::INTER_NEAREST,
+                      cv::BORDER_CONSTANT);
+  cv::erode(mask, mask, cv::Mat());
+  double n = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  for (int y = 0; y < scene.rows; ++y) {
+    const uint8_t* a = scene.ptr<uint8_t>(y);
+    const uint8_t* b = warped.ptr<uint8_t>(y);
+    const uint8_t* k = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < scene.cols; ++x) {
+      if (!k[x]) continue;
+      n += 1;
+      sa += a[x];
+      sb += b[x];
+      saa += a[x] * a[x];
+      sbb += b[x] * b[x];
+      sab += a[x] * b[x];
+    }
+  }
+  if (n < kMinAppearancePixels) return kNan;
+  const double va = saa / n - (sa / n) * (sa / n);
+  const double vb = sbb / n - (sb / n) * (sb / n);
+  if (va < kMinAppearanceVariance || vb < kMinAppearanceVariance) return kNan;
+  return (sab / n - (sa / n) * (sb / n)) / std::sqrt(va * vb);
+}
+
+// The confidence of a verified detection (header): a logistic model of the
+// probability that it is right given its appearance correlation and its
+// number of supporting pairs, fitted by maximum likelihood on every
+// hypothesis that reached the appearance check in detector_benchmark's
+// tuning views (a hypothesis is right if its object centre is within
+// 0.15 m of the target's), and calibrated within ±0.1 on the held-out views.
+constexpr double kConfidenceNcc = 11.3;
+constexpr double kConfidenceLogSupport = 2.1;
+constexpr double kConfidenceBias = -11.5;
+
+double Confidence(double ncc, int support) {
+  const double logit = kConfidenceNcc * ncc + kConfidenceLogSupport * std::log(std::max(1, support)) + kConfidenceBias;
+  return 1.0 / (1.0 + std::exp(-logit));
 }
 
 // Searches one frame for the labels' objects (steps 2–5 of the header).
@@ -431,21 +617,33 @@ class LabelSearch {
   }
 
  private:
-  // Ratio-test matches of one model view, at most one per image keypoint.
-  // The test runs both ways and a pair passing either is kept: model →
-  // image alone loses features of patterns an object repeats on several
-  // faces (its name band, a barcode), since their two nearest image
-  // features are then both on the object; image → model alone loses
-  // patterns repeated within a face. RANSAC sorts out the extra outliers.
+  // Ratio-test matches of one model view, at most one per image keypoint,
+  // best first (lowest d1/d2). The test runs both ways and a pair passing
+  // either is kept: model → image alone loses features of patterns an
+  // object repeats on several faces (its name band, a barcode), since their
+  // two nearest image features are then both on the object; image → model
+  // alone loses patterns repeated within a face. RANSAC sorts out the extra
+  // outliers. Where the image keypoint has a depth reading, the pair must
+  // also agree with it in scale (ScaleAgreesWithDepth).
   PointPairs RatioMatches(const PreparedLabel& label, const PreparedLabel::Image& model) {
     for_model_.resize(static_cast<size_t>(model.num_rows));
     for_image_.resize(f_.keypoints.size());
     MutualKnn2(label.descriptors, model.first_row, model.first_row + model.num_rows, f_.matchable, for_model_.data(),
                for_image_.data());
+    const ModelView& view = label.views[static_cast<size_t>(model.view)];
+    // Face metres per model pixel, times the focal length.
+    const double f_m_per_px = std::sqrt(f_.K.fx * f_.K.fy * view.width_m * view.height_m / model.size_px.area());
     std::vector<Match> matches;
+    auto add = [&](int k, int j, const Nearest2& n) {
+      if (!ScaleAgreesWithDepth(model, k, j, f_m_per_px)) {
+        ++stats_->depth_gated;
+        return;
+      }
+      matches.push_back({k, j, n.d1, static_cast<float>(n.d1) / static_cast<float>(n.d2)});
+    };
     for (int k = 0; k < model.num_rows; ++k) {
       const Nearest2& n = for_model_[static_cast<size_t>(k)];
-      if (n.index >= 0 && n.d1 < o_.ratio * n.d2) matches.push_back({k, n.index, n.d1});
+      if (n.index >= 0 && n.d1 < o_.ratio * n.d2) add(k, n.index, n);
     }
     for (size_t j = 0; j < for_image_.size(); ++j) {
       const Nearest2& n = for_image_[j];
@@ -453,17 +651,33 @@ class LabelSearch {
       const int k = n.index - model.first_row;
       const Nearest2& back = for_model_[static_cast<size_t>(k)];
       if (back.index == static_cast<int>(j) && back.d1 < o_.ratio * back.d2) continue;  // already in
-      matches.push_back({k, static_cast<int>(j), n.d1});
+      add(k, static_cast<int>(j), n);
     }
+    std::stable_sort(matches.begin(), matches.end(), [](const Match& a, const Match& b) { return a.ratio < b.ratio; });
     return OnePerImageKeypoint(matches, model);
   }
 
+  // A correct pair of model keypoint k and image keypoint j describes the
+  // same patch of the face, so the ratio of their patch sizes is the face's
+  // image scale (image pixels per model pixel), which puts a face of the
+  // model's physical size at distance z = f · (metres per model pixel) /
+  // scale. True unless j has a depth reading and that distance is more than
+  // a factor match_depth_tolerance from it either way.
+  bool ScaleAgreesWithDepth(const PreparedLabel::Image& model, int k, int j, double f_m_per_px) const {
+    const float z = f_.keypoint_depth_m[static_cast<size_t>(j)];
+    if (!(z > 0.0F)) return true;  // no reading
+    const double scale = f_.keypoints[static_cast<size_t>(j)].size / model.patch_px[static_cast<size_t>(k)];
+    const double z_scale = f_m_per_px / scale;
+    return z_scale < o_.match_depth_tolerance * z && z < o_.match_depth_tolerance * z_scale;
+  }
+
   // A model keypoint (index into the view's points_px) paired with an image
-  // keypoint at a descriptor distance.
+  // keypoint at a descriptor distance, with the ratio-test quality d1 / d2.
   struct Match {
     int model_kp;
     int image_kp;
     int distance;
+    float ratio = 0.0F;
   };
 
   // The point pairs of `matches`, keeping the closest match of every image
@@ -549,30 +763,40 @@ class LabelSearch {
     return n;
   }
 
+  // A face pose and the point pairs that support it: those it reprojects
+  // within ransac_reprojection_px.
+  struct SupportedPose {
+    FacePose pose;
+    PointPairs support;
+  };
+
   // The face's pose from RANSAC inliers: planar PnP (IPPE) and Levenberg–
   // Marquardt refinement — 6 degrees of freedom with the known intrinsics and
   // face size, better conditioned than the 8 of the homography for small or
-  // distant faces. Then guided refinement (see the header).
-  std::optional<FacePose> EstimatePose(const PreparedLabel& label, const PreparedLabel::Image& model,
-                                       const PointPairs& inliers) {
-    const ModelView& view = label.views[static_cast<size_t>(model.view)];
-    FacePose pose;
+  // distant faces.
+  std::optional<FacePose> InitialPose(const PreparedLabel::Image& model, const ModelView& view,
+                                      const PointPairs& inliers) const {
     try {
-      std::vector<cv::Point3d> face = FacePoints(inliers, model, view);
+      const std::vector<cv::Point3d> face = FacePoints(inliers, model, view);
       std::vector<cv::Mat> rvecs;
       std::vector<cv::Mat> tvecs;
       cv::solvePnPGeneric(face, inliers.image, camera_matrix_, cv::noArray(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE);
       if (rvecs.empty()) return std::nullopt;
+      // Only poses whose quad passes the geometry checks.
       std::vector<FacePose> poses;
       for (size_t i = 0; i < rvecs.size(); ++i) {
         FacePose p{cv::Vec3d(rvecs[i]), cv::Vec3d(tvecs[i])};
         cv::solvePnPRefineLM(face, inliers.image, camera_matrix_, cv::noArray(), p.rvec, p.tvec);
-        poses.push_back(p);
+        if (CheckQuad(Quad(ImageFromModel(p, model, view), model.size_px), model.size_px, f_.image.size(), o_)
+                .empty()) {
+          poses.push_back(p);
+        }
       }
+      if (poses.empty()) return std::nullopt;
       // A small or distant face has two poses that explain the image almost
       // equally well (mirror tilts; IPPE returns the better first). The
       // depth image's plane, where there is one, tells them apart.
-      pose = poses[0];
+      FacePose pose = poses[0];
       if (poses.size() == 2 && !f_.depth.empty()) {
         const std::array<cv::Point2d, 4> quad = Quad(ImageFromModel(pose, model, view), model.size_px);
         if (const std::optional<cv::Vec3d> n = PlaneNormal(DepthPoints(f_.depth, f_.K, DepthRegion(quad), o_))) {
@@ -584,24 +808,40 @@ class LabelSearch {
           if (agreement(poses[1]) > agreement(poses[0])) pose = poses[1];
         }
       }
-      int support = static_cast<int>(inliers.size());
-      for (int iteration = 0; iteration < o_.refine_iterations; ++iteration) {
-        const PointPairs guided = GuidedMatches(label, model, ImageFromModel(pose, model, view));
-        PointPairs kept;
-        const int n = Support(pose, FacePoints(guided, model, view), guided, &kept);
-        if (n <= support) break;
-        FacePose refined = pose;
-        face = FacePoints(kept, model, view);
-        cv::solvePnPRefineLM(face, kept.image, camera_matrix_, cv::noArray(), refined.rvec, refined.tvec);
-        const int refined_support = Support(refined, FacePoints(guided, model, view), guided, nullptr);
-        if (refined_support < n) break;
-        pose = refined;
-        support = refined_support;
-      }
+      return pose;
     } catch (const cv::Exception&) {
       return std::nullopt;  // degenerate point sets
     }
-    return pose;
+  }
+
+  // Guided refinement of a pose (see the header, step 4): up to
+  // refine_iterations rounds of guided matching and re-fitting, each kept
+  // only if it gains support.
+  SupportedPose RefinePose(const PreparedLabel& label, const PreparedLabel::Image& model, const ModelView& view,
+                           const FacePose& initial, const PointPairs& inliers) {
+    SupportedPose best{initial, {}};
+    Support(initial, FacePoints(inliers, model, view), inliers, &best.support);
+    try {
+      for (int iteration = 0; iteration < o_.refine_iterations; ++iteration) {
+        const PointPairs guided = GuidedMatches(label, model, ImageFromModel(best.pose, model, view));
+        const std::vector<cv::Point3d> guided_face = FacePoints(guided, model, view);
+        PointPairs kept;
+        const int n = Support(best.pose, guided_face, guided, &kept);
+        if (n <= static_cast<int>(best.support.size())) break;
+        FacePose refined = best.pose;
+        cv::solvePnPRefineLM(FacePoints(kept, model, view), kept.image, camera_matrix_, cv::noArray(), refined.rvec,
+                             refined.tvec);
+        PointPairs refined_support;
+        if (Support(refined, guided_face, guided, &refined_support) < n) {
+          best.support = std::move(kept);  // the guided pairs still support the unrefined pose
+          break;
+        }
+        best = {refined, std::move(refined_support)};
+      }
+    } catch (const cv::Exception&) {
+      // Degenerate guided pairs: keep what the last good round gave.
+    }
+    return best;
   }
 
   // The model image's corners (the outer edges of its border pixels) in the image.
@@ -638,8 +878,8 @@ class LabelSearch {
     PointPairs remaining = RatioMatches(label, model);
     stats_->ratio_matches += static_cast<int>(remaining.size());
     const int total = static_cast<int>(remaining.size());
-    for (int attempt = 0; attempt < o_.max_instances_per_label; ++attempt) {
-      if (static_cast<int>(remaining.size()) < o_.min_inliers) return;
+    for (int attempt = 0; attempt < o_.ransac_hypotheses_per_view; ++attempt) {
+      if (static_cast<int>(remaining.size()) < o_.ransac_min_inliers) return;
       std::vector<uint8_t> mask;
       const cv::Mat H = FitHomography(remaining, o_, &mask);
       if (H.empty()) return;
@@ -650,31 +890,53 @@ class LabelSearch {
         to.model.push_back(remaining.model[i]);
         to.image.push_back(remaining.image[i]);
       }
-      const int n = static_cast<int>(inliers.size());
-      if (n < o_.min_inliers) return;
+      if (static_cast<int>(inliers.size()) < o_.ransac_min_inliers) return;
       ++stats_->hypotheses;
       remaining = std::move(outliers);  // the next instance comes from the rest
-      const double fraction = static_cast<double>(n) / total;
-      std::vector<cv::Point2f> hull;
-      cv::convexHull(inliers.model, hull);
-      const double coverage = cv::contourArea(hull) / model.size_px.area();
-      if (fraction < o_.min_inlier_fraction || coverage < o_.min_model_coverage ||
-          !CheckQuad(Quad(cv::Matx33d(H), model.size_px), model.size_px, f_.image.size(), o_).empty()) {
-        ++stats_->rejected_geometry;  // cheap checks first: most hypotheses of clutter end here
-        continue;
-      }
-      const std::optional<FacePose> pose = EstimatePose(label, model, inliers);
-      if (!pose) {
-        ++stats_->rejected_geometry;
-        continue;
-      }
-      std::optional<Detection> d = MakeDetection(label, model, *pose);
-      if (!d) continue;
-      d->inliers = n;
-      d->matches = total;
-      d->confidence = static_cast<float>((1.0 - std::exp(-n / 20.0)) * std::sqrt(std::min(1.0, 2.0 * fraction)));
-      out->push_back(*std::move(d));
+      if (std::optional<Detection> d = Verify(label, model, inliers, total)) out->push_back(*std::move(d));
     }
+  }
+
+  // Steps 4–5 for one RANSAC hypothesis: its pose, checked before and after
+  // guided refinement, then its support and appearance.
+  std::optional<Detection> Verify(const PreparedLabel& label, const PreparedLabel::Image& model,
+                                  const PointPairs& inliers, int total) {
+    const ModelView& view = label.views[static_cast<size_t>(model.view)];
+    const double fraction = static_cast<double>(inliers.size()) / total;
+    if (fraction < o_.min_inlier_fraction) {
+      ++stats_->rejected_geometry;
+      return std::nullopt;
+    }
+    const std::optional<FacePose> initial = InitialPose(model, view, inliers);
+    if (!initial) {
+      ++stats_->rejected_geometry;
+      return std::nullopt;
+    }
+    // The cheap checks first: most hypotheses of clutter end here.
+    if (!MakeDetection(label, model, *initial)) return std::nullopt;
+    SupportedPose refined = RefinePose(label, model, view, *initial, inliers);
+    const int support = static_cast<int>(refined.support.size());
+    double coverage = 0.0;
+    if (support >= 3) {
+      std::vector<cv::Point2f> hull;
+      cv::convexHull(refined.support.model, hull);
+      coverage = cv::contourArea(hull) / model.size_px.area();
+    }
+    if (support < o_.min_inliers || coverage < o_.min_model_coverage) {
+      ++stats_->rejected_support;
+      return std::nullopt;
+    }
+    std::optional<Detection> d = MakeDetection(label, model, refined.pose);
+    if (!d) return std::nullopt;
+    d->appearance_ncc = static_cast<float>(AppearanceNcc(f_.grey, model.grey, d->H_image_model, d->quad_px));
+    if (!(d->appearance_ncc >= o_.min_appearance_ncc)) {
+      ++stats_->rejected_appearance;
+      return std::nullopt;
+    }
+    d->inliers = support;
+    d->matches = total;
+    d->confidence = static_cast<float>(Confidence(d->appearance_ncc, support));
+    return d;
   }
 
   // Steps 4–5 for a face pose: quad checks, scale, position.
@@ -720,21 +982,34 @@ class LabelSearch {
         d.position_source = PositionSource::kDepth;
         // The plane through the readings gives the face normal more precisely
         // than PnP does for a small face; turn the PnP frame onto it (the
-        // in-plane rotation stays PnP's) unless the two disagree grossly.
+        // in-plane rotation stays PnP's). A plane that disagrees grossly
+        // with the pose says the pose is wrong: a flat patch of the scene
+        // where the pose puts a tilted face.
         if (const std::optional<cv::Vec3d> n = PlaneNormal(points)) {
           const cv::Vec3d z_pnp = d.R_optical_face * cv::Vec3d(0, 0, 1);
           const double cos_angle = std::clamp(z_pnp.dot(*n), -1.0, 1.0);
-          if (cos_angle > std::cos(kMaxNormalDisagreementRad)) {
-            const cv::Vec3d axis = z_pnp.cross(*n);
-            const double sin_angle = cv::norm(axis);
-            if (sin_angle > 1e-9) {
-              cv::Matx33d turn;
-              cv::Rodrigues(axis * (std::atan2(sin_angle, cos_angle) / sin_angle), turn);
-              d.R_optical_face = turn * d.R_optical_face;
-            }
+          if (cos_angle < std::cos(kMaxNormalDisagreementRad)) {
+            ++stats_->rejected_scale;
+            return std::nullopt;
+          }
+          const cv::Vec3d axis = z_pnp.cross(*n);
+          const double sin_angle = cv::norm(axis);
+          if (sin_angle > 1e-9) {
+            cv::Matx33d turn;
+            cv::Rodrigues(axis * (std::atan2(sin_angle, cos_angle) / sin_angle), turn);
+            d.R_optical_face = turn * d.R_optical_face;
           }
         }
       }
+    }
+    // A face seen almost edge-on shows too little of itself to be told from
+    // clutter (and its pose is ill-conditioned): its normal must be within
+    // max_view_angle_deg of the line of sight.
+    const cv::Vec3d normal = d.R_optical_face * cv::Vec3d(0, 0, 1);
+    if (normal.dot(d.p_optical_face_m) <
+        std::cos(o_.max_view_angle_deg * std::numbers::pi / 180.0) * cv::norm(d.p_optical_face_m)) {
+      ++stats_->rejected_geometry;
+      return std::nullopt;
     }
     const double thickness = label.thickness_m[static_cast<size_t>(model.view)];
     d.p_optical_m = d.p_optical_face_m + d.R_optical_face * cv::Vec3d(0.0, 0.0, 0.5 * thickness);
@@ -807,7 +1082,8 @@ absl::StatusOr<std::unique_ptr<ObjectDetector>> ObjectDetector::Create(const Mod
       image.first_row = rows;
       cv::Mat descriptors;
       try {
-        descriptors = ModelPyramidFeatures(ToGrey(largest.image), options, &image.points_px);
+        image.grey = ToGrey(largest.image).clone();
+        descriptors = ModelPyramidFeatures(image.grey, options, &image.points_px, &image.patch_px);
       } catch (const cv::Exception& e) {
         return absl::InternalError(absl::StrCat(largest.source, ": feature extraction failed: ", e.what()));
       }
@@ -872,11 +1148,19 @@ absl::StatusOr<std::vector<Detection>> ObjectDetector::Detect(const cv::Mat& ima
 
   DetectStats stats;
   stats.labels_searched = static_cast<int>(selected.size());
-  Frame frame{image, depth, K, {}, {}, {}};
+  Frame frame{image, depth, K, {}, {}, {}, {}, {}};
   try {
-    SceneFeatures(ToGrey(image), options_, &frame.keypoints, &frame.descriptors);
+    frame.grey = ToGrey(image);
+    SceneFeatures(frame.grey, options_, &frame.keypoints, &frame.descriptors);
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("feature extraction failed: ", e.what()));
+  }
+  frame.keypoint_depth_m.reserve(frame.keypoints.size());
+  for (const cv::KeyPoint& k : frame.keypoints) {
+    frame.keypoint_depth_m.push_back(
+        depth.empty() ? std::numeric_limits<float>::quiet_NaN()
+                      : static_cast<float>(DepthM(depth, std::clamp(cvRound(k.pt.x), 0, depth.cols - 1),
+                                                  std::clamp(cvRound(k.pt.y), 0, depth.rows - 1), options_)));
   }
   stats.image_keypoints = static_cast<int>(frame.keypoints.size());
   if (!frame.descriptors.empty() && frame.descriptors.cols != kDescriptorBytes) {

@@ -61,6 +61,18 @@ class DetectorTest : public ::testing::Test {
     return s;
   }
 
+  // `label` in `s` by a detector of that label alone with `options`.
+  static std::vector<Detection> DetectWith(const DetectorOptions& options, const std::string& label, const Scene& s,
+                                           DetectStats* stats) {
+    absl::StatusOr<std::unique_ptr<ObjectDetector>> detector = ObjectDetector::Create(SimModels({label}), options);
+    EXPECT_TRUE(detector.ok()) << detector.status();
+    if (!detector.ok()) return {};
+    absl::StatusOr<std::vector<Detection>> found =
+        (*detector)->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({label}), stats);
+    EXPECT_TRUE(found.ok()) << found.status();
+    return found.ok() ? *std::move(found) : std::vector<Detection>{};
+  }
+
   static const ModelLibrary& models() {
     static const ModelLibrary* const library = new ModelLibrary(SimModels());
     return *library;
@@ -111,7 +123,7 @@ TEST_P(DetectorPoseTest, FindsTheFaceWithTheRightLabelQuadAndPosition) {
   EXPECT_EQ(d.label, c.label);
   EXPECT_EQ(d.face, c.face);
   EXPECT_GE(d.inliers, detector_->options().min_inliers);
-  EXPECT_GT(d.confidence, 0.3F);
+  EXPECT_GE(d.confidence, 0.5F);  // what the search executive acts on
   EXPECT_LE(d.confidence, 1.0F);
   // The quad: within 4 % of the face's image size (at least 3 px).
   const double diagonal =
@@ -190,19 +202,115 @@ TEST_F(DetectorTest, MillimetreDepthImagesWork) {
 TEST_F(DetectorTest, ADepthThatContradictsTheApparentSizeIsRejected) {
   // The face looks 1.2 m away, but the depth camera says 2.4 m: a face of the
   // model's size would look half as big there, so this is not the object.
+  // Its matches already disagree with the depth in scale, and are dropped.
   Scene s = MakeScene("cereal_box", "front", 1.2, 0);
+  absl::StatusOr<std::vector<Detection>> found =
+      detector_->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box"}));
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_EQ(found->size(), 1U);
+  const int inliers = found->front().inliers;
   s.depth.setTo(cv::Scalar(2.4F));
   DetectStats stats;
-  absl::StatusOr<std::vector<Detection>> found =
-      detector_->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box"}), &stats);
-  ASSERT_TRUE(found.ok()) << found.status();
+  found = detector_->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box"}), &stats);
+  ASSERT_TRUE(found.ok());
   EXPECT_TRUE(found->empty());
-  EXPECT_GE(stats.rejected_scale, 1);
-  // The same image with consistent depth is found (the test can fail).
-  s.depth.setTo(cv::Scalar(1.2F));
-  found = detector_->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box"}));
+  EXPECT_GE(stats.depth_gated, inliers / 2);  // the face's own pairs among them
+  // Without depth the gate has nothing to compare with.
+  found = detector_->Detect(s.image, cv::Mat(), RgbIntrinsics(), LabelSelection::Of({"cereal_box"}), &stats);
   ASSERT_TRUE(found.ok());
   EXPECT_EQ(found->size(), 1U);
+  EXPECT_EQ(stats.depth_gated, 0);
+  // Without the gate, the pose's distance check rejects it.
+  DetectorOptions options;
+  options.match_depth_tolerance = 100.0;
+  EXPECT_TRUE(DetectWith(options, "cereal_box", s, &stats).empty());
+  EXPECT_EQ(stats.depth_gated, 0);
+  EXPECT_GE(stats.rejected_scale, 1);
+}
+
+// Faces a few tens of pixels across — a stapler or a mug 1.75–2 m away, as a
+// search's views see them — are found: the image pyramid's upsampled level
+// gives them keypoints whose patches lie inside them.
+TEST_F(DetectorTest, SmallDistantFacesAreFound) {
+  struct Case {
+    std::string label;
+    double distance_m;
+    double yaw_deg;
+    double x_m;
+  };
+  DetectorOptions options;
+  options.scene_upsample = 1.0;
+  absl::StatusOr<std::unique_ptr<ObjectDetector>> native_or = ObjectDetector::Create(SimModels(), options);
+  ASSERT_TRUE(native_or.ok()) << native_or.status();
+  const std::unique_ptr<ObjectDetector> native = *std::move(native_or);
+  int found_natively = 0;
+  uint64_t seed = 20;
+  for (const Case& c : {Case{"stapler", 2.0, 0, 0.1}, Case{"stapler", 1.75, 25, -0.2}, Case{"mug", 2.0, -20, 0.0},
+                        Case{"mug", 1.8, 10, 0.25}}) {
+    SCOPED_TRACE(absl::StrCat(c.label, " at ", c.distance_m, " m, yaw ", c.yaw_deg));
+    // A room-like background: a few shapes, not the dense clutter of the
+    // other tests (in which 1200 keypoints barely reach so small a face).
+    Scene s;
+    s.image = Clutter({640, 480}, ++seed, 0.3);
+    s.depth = cv::Mat(480, 640, CV_32FC1, cv::Scalar(4.0F));
+    const ModelView& view = models().Find(c.label)->views[0];
+    ASSERT_EQ(view.face, "front");
+    s.truth = PlaceFace(FaceTexture(c.label, "front"), view.width_m, view.height_m, FaceRotation(c.yaw_deg * kDeg),
+                        {c.x_m, 0.05, c.distance_m}, RgbIntrinsics(), &s.image, &s.depth);
+    const double width_px =
+        std::hypot(s.truth.quad_px[1].x - s.truth.quad_px[0].x, s.truth.quad_px[1].y - s.truth.quad_px[0].y);
+    ASSERT_LT(width_px, 70.0);  // the case is about small faces
+    DetectStats stats;
+    absl::StatusOr<std::vector<Detection>> found = detector_->Detect(
+        s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box", "stapler", "mug"}), &stats);
+    ASSERT_TRUE(found.ok()) << found.status();
+    ASSERT_EQ(found->size(), 1U) << "keypoints " << stats.image_keypoints << ", matches " << stats.ratio_matches
+                                 << ", hypotheses " << stats.hypotheses << ", rejected geometry "
+                                 << stats.rejected_geometry << ", scale " << stats.rejected_scale << ", support "
+                                 << stats.rejected_support << ", appearance " << stats.rejected_appearance;
+    const Detection& d = found->front();
+    EXPECT_EQ(d.label, c.label);
+    EXPECT_EQ(d.face, "front");
+    EXPECT_LT(cv::norm(d.p_optical_face_m - s.truth.p_optical_face_m), 0.03);
+    EXPECT_GE(d.confidence, 0.5F);
+    const std::vector<std::string> labels{"cereal_box", "stapler", "mug"};
+    found = native->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of(labels));
+    ASSERT_TRUE(found.ok());
+    found_natively += found->size() == 1U && found->front().label == c.label;
+  }
+  // The pyramid's upsampled level is what finds them: starting at the
+  // image's own resolution misses some.
+  EXPECT_LT(found_natively, 4);
+}
+
+TEST_F(DetectorTest, TheAppearanceCheckComparesTheImageWithTheModel) {
+  const Scene s = MakeScene("cereal_box", "front", 1.2, 15);
+  absl::StatusOr<std::vector<Detection>> found =
+      detector_->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box"}));
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_EQ(found->size(), 1U);
+  // The face as drawn is the model image resampled: they correlate well.
+  EXPECT_GT(found->front().appearance_ncc, 0.8F);
+  EXPECT_LE(found->front().appearance_ncc, 1.0F);
+  // A threshold no resampled image reaches rejects it, and the stats say why.
+  DetectorOptions options;
+  options.min_appearance_ncc = 0.999;
+  DetectStats stats;
+  EXPECT_TRUE(DetectWith(options, "cereal_box", s, &stats).empty());
+  EXPECT_GE(stats.rejected_appearance, 1);
+}
+
+TEST_F(DetectorTest, FacesSeenNearlyEdgeOnAreRejected) {
+  const Scene s = MakeScene("cereal_box", "front", 1.0, 55);
+  absl::StatusOr<std::vector<Detection>> found =
+      detector_->Detect(s.image, s.depth, RgbIntrinsics(), LabelSelection::Of({"cereal_box"}));
+  ASSERT_TRUE(found.ok()) << found.status();
+  ASSERT_EQ(found->size(), 1U);
+  DetectorOptions options;
+  options.max_view_angle_deg = 45.0;
+  DetectStats stats;
+  EXPECT_TRUE(DetectWith(options, "cereal_box", s, &stats).empty());
+  EXPECT_GE(stats.rejected_geometry, 1);
 }
 
 TEST_F(DetectorTest, UnrelatedScenesGiveNoDetections) {
@@ -348,8 +456,10 @@ TEST(DetectorCreateTest, RejectsBadLibrariesAndOptions) {
 }
 
 TEST(DetectorOptionsTest, ParsesYamlAndNamesBadKeys) {
-  absl::StatusOr<common::ConfigDocument> doc =
-      common::ParseConfigString("ratio: 0.7\nmin_inliers: 15\nscene_max_features: 1000\n", "perception.yaml");
+  absl::StatusOr<common::ConfigDocument> doc = common::ParseConfigString(
+      "ratio: 0.7\nmin_inliers: 15\nscene_max_features: 1000\nscene_upsample: 1.5\n"
+      "match_depth_tolerance: 1.4\nmin_appearance_ncc: 0.3\n",
+      "perception.yaml");
   ASSERT_TRUE(doc.ok());
   DetectorOptions options;
   common::ConfigReader r(*doc);
@@ -358,6 +468,9 @@ TEST(DetectorOptionsTest, ParsesYamlAndNamesBadKeys) {
   EXPECT_DOUBLE_EQ(options.ratio, 0.7);
   EXPECT_EQ(options.min_inliers, 15);
   EXPECT_EQ(options.scene_max_features, 1000);
+  EXPECT_DOUBLE_EQ(options.scene_upsample, 1.5);
+  EXPECT_DOUBLE_EQ(options.match_depth_tolerance, 1.4);
+  EXPECT_DOUBLE_EQ(options.min_appearance_ncc, 0.3);
   EXPECT_EQ(options.model_max_features, DetectorOptions().model_max_features);
 
   doc = common::ParseConfigString("ratio: 0.7\nmin_inliers: 2\n", "perception.yaml");

@@ -66,8 +66,10 @@ inline cv::Mat FaceTexture(const std::string& label, const std::string& face) {
 }
 
 // A cluttered BGR background: a gradient, random rectangles, ellipses, lines
-// and text-like marks, deterministic for a seed.
-inline cv::Mat Clutter(cv::Size size, uint64_t seed) {
+// and text-like marks, deterministic for a seed; `density` scales how many
+// (1: about 125 shapes over the image, dense enough that every part of it is
+// full of high-contrast corners).
+inline cv::Mat Clutter(cv::Size size, uint64_t seed, double density = 1.0) {
   cv::RNG rng(seed);
   cv::Mat image(size, CV_8UC3);
   for (int r = 0; r < size.height; ++r) {
@@ -76,13 +78,14 @@ inline cv::Mat Clutter(cv::Size size, uint64_t seed) {
   }
   auto colour = [&rng] { return cv::Scalar(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256)); };
   auto point = [&] { return cv::Point(rng.uniform(0, size.width), rng.uniform(0, size.height)); };
-  for (int i = 0; i < 40; ++i) cv::rectangle(image, point(), point(), colour(), cv::FILLED);
-  for (int i = 0; i < 30; ++i) {
+  auto count = [density](int n) { return static_cast<int>(std::lround(n * density)); };
+  for (int i = 0; i < count(40); ++i) cv::rectangle(image, point(), point(), colour(), cv::FILLED);
+  for (int i = 0; i < count(30); ++i) {
     cv::ellipse(image, point(), cv::Size(rng.uniform(5, 60), rng.uniform(5, 60)), rng.uniform(0, 180), 0, 360, colour(),
                 rng.uniform(0, 2) ? cv::FILLED : 2);
   }
-  for (int i = 0; i < 40; ++i) cv::line(image, point(), point(), colour(), rng.uniform(1, 4));
-  for (int i = 0; i < 15; ++i) {
+  for (int i = 0; i < count(40); ++i) cv::line(image, point(), point(), colour(), rng.uniform(1, 4));
+  for (int i = 0; i < count(15); ++i) {
     std::string text;
     for (int k = 0; k < 6; ++k) text += static_cast<char>('A' + rng.uniform(0, 26));
     cv::putText(image, text, point(), cv::FONT_HERSHEY_SIMPLEX, rng.uniform(0.4, 1.5), colour(), 2);
