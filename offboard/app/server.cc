@@ -37,9 +37,10 @@ AvsServer::AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> kn
               [this](const std::string& robot_id, const std::function<absl::Status(world_model::WorldModel&)>& fn) {
                 return WithModel(robot_id, fn);
               },
-              {.executive = {}, .command_ack_timeout_s = config_.command_ack_timeout_s}) {
+              {.executive = {}, .command_ack_timeout_s = config_.command_ack_timeout_s}),
+      telemetry_([this](const std::string& robot_id, const avs::v1::Telemetry& t) { OnTelemetry(robot_id, t); }) {
   sessions_.SetTelemetrySink(
-      [this](const std::string& robot_id, const avs::v1::Telemetry& t) { OnTelemetry(robot_id, t); });
+      [this](const std::string& robot_id, const avs::v1::Telemetry& t) { telemetry_.Dispatch(robot_id, t); });
   search_service_.SetPlaceMapProvider([this](const std::string& robot_id) { return PlaceMapOf(robot_id); });
   WireMapExports();
   search_service_.SetSearchStarter([this](const avs::v1::Search& search) { return runner_.Start(search); });
@@ -206,6 +207,7 @@ void AvsServer::Shutdown() {
                       std::chrono::milliseconds(static_cast<int64_t>(config_.shutdown_grace_s * 1000)));
     server_->Wait();
   }
+  telemetry_.Shutdown();  // no reader is left to queue more
   if (ticker_.joinable()) ticker_.join();
 }
 

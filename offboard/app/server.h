@@ -21,6 +21,7 @@
 #include "offboard/service/search_registry.h"
 #include "offboard/service/search_service.h"
 #include "offboard/service/session_registry.h"
+#include "offboard/service/telemetry_dispatcher.h"
 
 namespace avs::offboard::app {
 
@@ -78,6 +79,10 @@ class AvsServer {
   int port_ = 0;
   std::atomic<bool> stopping_{false};
   std::thread ticker_;
+  // Telemetry from the stream readers to OnTelemetry, per robot on its own worker,
+  // so acks, results and heartbeats never wait behind a world-model update.
+  // Declared last: its destructor still feeds the members above.
+  service::TelemetryDispatcher telemetry_;
 };
 
 }  // namespace avs::offboard::app

@@ -357,7 +357,6 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
   stats_.connects++;
   std::fprintf(stderr, "avs-onboard: connected to %s (%s)\n", config_.server_address.c_str(), session_id().c_str());
 
-  std::deque<avs::v1::ConnectRequest> out;
   double next_heartbeat = 0;
   uint64_t sent = 0;
   while (running_) {
@@ -369,17 +368,12 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
       received.swap(inbox);
       done = reader_done;
     }
+    // This session's acks and heartbeat go first: the server waits for acks with a
+    // deadline. Then results, which wait across reconnects until written, then a
+    // bounded batch of telemetry, so a backlog never holds an ack back for long.
+    std::deque<avs::v1::ConnectRequest> out;
     for (const auto& message : received) HandleServerMessage(message, &out);
-    DrainLoop(&out);
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      while (!telemetry_.empty()) {
-        avs::v1::ConnectRequest m;
-        *m.mutable_telemetry() = std::move(telemetry_.front());
-        telemetry_.pop_front();
-        out.push_back(std::move(m));
-      }
-    }
+    DrainLoop(&unsent_results_);
     const double now = ControlLoop::Now();  // wall
     if (now >= next_heartbeat) {
       next_heartbeat = now + config_.heartbeat_period_s;
@@ -389,16 +383,19 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
       out.push_back(std::move(hb));
     }
     bool write_failed = false;
-    while (!out.empty()) {
-      const bool is_telemetry = out.front().has_telemetry();
-      if (!stream->Write(out.front())) {
-        write_failed = true;
-        break;
+    auto write_all = [&](std::deque<avs::v1::ConnectRequest>& queue) {
+      while (!write_failed && !queue.empty()) {
+        if (!stream->Write(queue.front())) {
+          write_failed = true;
+          return;
+        }
+        ++sent;
+        queue.pop_front();
       }
-      if (is_telemetry) stats_.telemetry_sent++;
-      ++sent;
-      out.pop_front();
-    }
+    };
+    write_all(out);
+    write_all(unsent_results_);
+    if (!write_failed) write_failed = !WriteTelemetryBatch(stream.get(), &sent);
     if (write_failed || done) break;
     if (now - last_server_wall_s_.load() > config_.server_timeout_s) {
       std::fprintf(stderr, "avs-onboard: server silent for %.1f s, reconnecting\n", config_.server_timeout_s);
@@ -406,6 +403,36 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
     }
   }
   end_session();
+}
+
+bool RobotLinkClient::WriteTelemetryBatch(
+    grpc::ClientReaderWriter<avs::v1::ConnectRequest, avs::v1::ConnectResponse>* stream, uint64_t* sent) {
+  std::deque<avs::v1::Telemetry> batch;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    while (!telemetry_.empty() && batch.size() < kTelemetryPerWrite) {
+      batch.push_back(std::move(telemetry_.front()));
+      telemetry_.pop_front();
+    }
+  }
+  avs::v1::ConnectRequest m;
+  while (!batch.empty()) {
+    *m.mutable_telemetry() = batch.front();
+    if (!stream->Write(m)) {
+      // Back to the front of the buffer, oldest first: the next session sends them
+      // (the server's Welcome tells which it already holds).
+      std::lock_guard<std::mutex> lock(mu_);
+      while (!batch.empty()) {
+        telemetry_.push_front(std::move(batch.back()));
+        batch.pop_back();
+      }
+      return false;
+    }
+    stats_.telemetry_sent++;
+    ++*sent;
+    batch.pop_front();
+  }
+  return true;
 }
 
 void RobotLinkClient::Run() {

@@ -119,6 +119,11 @@ class RobotLinkClient {
   avs::v1::AckStatus ConvertProcessView(const avs::v1::ProcessView& view, control::ControlCommand* converted) const;
   bool PanTiltWithinLimits(double pan_rad, double tilt_rad) const;
   void DrainLoop(std::deque<avs::v1::ConnectRequest>* out);
+  // Writes up to kTelemetryPerWrite buffered telemetry messages; false if the stream
+  // broke (the unwritten ones are back in the buffer, in order).
+  bool WriteTelemetryBatch(grpc::ClientReaderWriter<avs::v1::ConnectRequest, avs::v1::ConnectResponse>* stream,
+                           uint64_t* sent);
+  static constexpr size_t kTelemetryPerWrite = 64;
   google::protobuf::Timestamp RobotStamp(double loop_s) const;
   void Record(std::string_view topic, const google::protobuf::Message& message);
 
@@ -148,6 +153,9 @@ class RobotLinkClient {
 
   // Link thread only.
   std::set<uint64_t> seen_command_ids_;
+  // Command results not yet written, oldest first; kept across reconnects so the
+  // server learns how every accepted command ended.
+  std::deque<avs::v1::ConnectRequest> unsent_results_;
   control::Pose2 map_to_odom_{};  // pose of odom in map
   double last_telemetry_s_ = -1e9;
   double last_safety_s_ = -1e9;
