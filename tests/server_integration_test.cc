@@ -400,6 +400,23 @@ TEST(ServerIntegrationTest, OccupancyGridAndOctoMapExportsWithStatuses) {
             0)
       << out;
   EXPECT_EQ(ReadFile(dir + "/room.bt"), room_map.octomap_binary());
+  // OctoMap's own tools (Debian's octomap-tools, installed by tools/avs setup) read
+  // the exported .bt: convert_octree rewrites it as .ot, and bt2vrml draws its
+  // occupied voxels — at least one, and no more than the finest-resolution count.
+  const std::optional<std::string> convert = FindOnPath("convert_octree"), vrml = FindOnPath("bt2vrml");
+  if (!convert || !vrml) {
+    ADD_FAILURE() << "OctoMap's tools convert_octree and bt2vrml are not on PATH: run tools/avs setup "
+                     "(Debian package octomap-tools)";
+  } else {
+    ASSERT_EQ(RunToExit({*convert, dir + "/all.bt", dir + "/all.ot"}, &out), 0) << out;
+    EXPECT_EQ(ReadFile(dir + "/all.ot").rfind("# Octomap OcTree file", 0), 0u);
+    ASSERT_EQ(RunToExit({*vrml, dir + "/all.bt"}, &out), 0) << out;
+    const std::string wrl = ReadFile(dir + "/all.bt.wrl");
+    size_t boxes = 0;
+    for (size_t at = wrl.find("Box"); at != std::string::npos; at = wrl.find("Box", at + 3)) ++boxes;
+    EXPECT_GE(boxes, 1u) << wrl.substr(0, 400);
+    EXPECT_LE(boxes, room_map.occupied_cells());
+  }
   EXPECT_EQ(RunToExit({avsctl, "--server", server.address(), "map", "octomap", dir + "/x.bt", "--robot", "mapper",
                        "--room", "999999"},
                       &out),

@@ -19,6 +19,9 @@ std::string MakeTempDir();
 // A TCP port on 127.0.0.1 that was free a moment ago.
 int FreePort();
 std::string ReadFile(const std::string& path);
+// The first executable called `name` in the directories of $PATH, if any (for
+// system tools such as OctoMap's convert_octree).
+std::optional<std::string> FindOnPath(const std::string& name);
 
 class Process {
  public:
