@@ -513,7 +513,11 @@ absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint6
     ++views_;
   }
   if (d == Drive::kEnded) return absl::CancelledError("the search ended");
-  if (d != Drive::kReached) return absl::AbortedError(absl::StrCat("view ", view_id, " was not processed"));
+  if (d != Drive::kReached) {
+    return absl::AbortedError(absl::StrCat("view ", view_id, " was not processed: ",
+                                           avs::v1::CommandOutcome_Name(result.outcome()),
+                                           result.message().empty() ? "" : " (" + result.message() + ")"));
+  }
   for (const avs::v1::Detection& det : result.detections()) {
     avs::v1::SearchEvent e;
     *e.mutable_detection() = det;
@@ -605,8 +609,9 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
     for (int k = 0; k < n && !env_->Ended(); ++k) {
       absl::StatusOr<bool> seen = ProcessView(rv.views[k], base_id + k);
       if (!seen.ok() && seen.status().code() == absl::StatusCode::kCancelled) return seen.status();
+      if (!seen.ok()) EmitNote(std::string(seen.status().message()));
       if (seen.ok() && *seen) return true;
-      ApplyMiss(room_id, rv.views[k]);
+      if (seen.ok()) ApplyMiss(room_id, rv.views[k]);  // a view not processed observed nothing
     }
     rooms_[room_id].exhausted = true;
     return false;
@@ -646,8 +651,9 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
                              decision->found_probability));
     absl::StatusOr<bool> seen = ProcessView(rv.views[k], static_cast<uint64_t>(decision->view_id));
     if (!seen.ok() && seen.status().code() == absl::StatusCode::kCancelled) return seen.status();
+    if (!seen.ok()) EmitNote(std::string(seen.status().message()));
     const bool detected = seen.ok() && *seen;
-    if (!detected) ApplyMiss(room_id, rv.views[k]);
+    if (seen.ok() && !detected) ApplyMiss(room_id, rv.views[k]);  // a view not processed observed nothing
     decision = planner->OnViewProcessed(decision->view_id, detected);
     if (!decision.ok()) return decision.status();
   }

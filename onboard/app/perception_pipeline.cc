@@ -228,13 +228,13 @@ absl::StatusOr<perception::DetectionFrame> PerceptionPipeline::ViewFrame(const c
   return f;
 }
 
-bool PerceptionPipeline::ProcessView(const control::CaptureRequest& request,
-                                     std::vector<avs::v1::Detection>* detections) {
+absl::Status PerceptionPipeline::ProcessView(const control::CaptureRequest& request,
+                                             std::vector<avs::v1::Detection>* detections) {
   auto fail = [&](const absl::Status& s) {
     std::fprintf(stderr, "avs-onboard: view %llu (command %llu): %s\n",
                  static_cast<unsigned long long>(request.view_id), static_cast<unsigned long long>(request.command_id),
                  std::string(s.message()).c_str());
-    return false;
+    return s;
   };
   if (worker_ == nullptr) return fail(absl::FailedPreconditionError("no detector"));
   absl::StatusOr<ViewCapture> capture = ports_.camera->Capture();
@@ -261,7 +261,7 @@ bool PerceptionPipeline::ProcessView(const control::CaptureRequest& request,
   lock.unlock();
   if (!result.status.ok()) return fail(result.status);
   *detections = perception::DetectionsToProto(result);
-  return true;
+  return absl::OkStatus();
 }
 
 void PerceptionPipeline::RunViews() {
@@ -272,13 +272,18 @@ void PerceptionPipeline::RunViews() {
       continue;
     }
     view_pending_ = true;
-    std::vector<avs::v1::Detection> detections;
-    const bool ok = ProcessView(request, &detections);
+    link::ViewOutcome outcome;
+    const absl::Status processed = ProcessView(request, &outcome.detections);
+    const bool ok = processed.ok();
     stats_.views++;
-    if (!ok) stats_.views_failed++;
-    stats_.view_detections += detections.size();
-    // Detections first: the link takes them when the loop's result arrives.
-    ports_.results->Put(request.command_id, std::move(detections));
+    if (!ok) {
+      stats_.views_failed++;
+      outcome.detections.clear();
+      outcome.error = std::string(processed.message());
+    }
+    stats_.view_detections += outcome.detections.size();
+    // The outcome first: the link takes it when the loop's result arrives.
+    ports_.results->Put(request.command_id, std::move(outcome));
     while (!ports_.done->TryPush({request.command_id, ok}) && running_.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }

@@ -114,7 +114,8 @@ class PerceptionPipeline {
   void OnResult(perception::DetectionResult result);
   void RunViews();
   // One view: capture, detect, report. Returns whether it succeeded.
-  bool ProcessView(const control::CaptureRequest& request, std::vector<avs::v1::Detection>* detections);
+  // OK with the view's detections, or why it could not be processed.
+  absl::Status ProcessView(const control::CaptureRequest& request, std::vector<avs::v1::Detection>* detections);
   absl::StatusOr<perception::DetectionFrame> ViewFrame(const control::CaptureRequest& request,
                                                        const ViewCapture& capture) const;
   // The depth of `depth` registered into the RGB camera with the unit at (pan, tilt).

@@ -32,6 +32,28 @@ control::Pose2 InOdom(const control::Pose2& odom_in_map, const control::Pose2& p
   return {c * dx + s * dy, -s * dx + c * dy, std::remainder(p.yaw - odom_in_map.yaw, 2 * kPi)};
 }
 
+// The simulated cameras, with a switch that makes a view's capture fail the way
+// an unplugged camera does (the streams go on).
+class SwitchableCamera : public CameraInterface {
+ public:
+  explicit SwitchableCamera(CameraInterface* camera) : camera_(camera) {}
+  absl::Status Configure() override { return camera_->Configure(); }
+  void SetStreams(std::function<void(const RgbFrame&)> on_rgb,
+                  std::function<void(const DepthFrame&)> on_depth) override {
+    camera_->SetStreams(std::move(on_rgb), std::move(on_depth));
+  }
+  absl::Status Activate() override { return camera_->Activate(); }
+  absl::StatusOr<ViewCapture> Capture() override {
+    if (fail_captures.load()) return absl::UnavailableError("camera: no frame (device gone)");
+    return camera_->Capture();
+  }
+  void Deactivate() override { camera_->Deactivate(); }
+  std::atomic<bool> fail_captures{false};
+
+ private:
+  CameraInterface* const camera_;
+};
+
 struct Rig {
   RobotConfig config;
   std::unique_ptr<sim::World> world;
@@ -51,6 +73,7 @@ struct Rig {
   std::unique_ptr<SimLaser> laser;
   std::unique_ptr<SimPanTilt> pan_tilt;
   std::unique_ptr<SimCameras> cameras;
+  std::unique_ptr<SwitchableCamera> camera;  // what the pipeline uses: `cameras`, or a failing capture
   std::unique_ptr<PerceptionPipeline> pipeline;
   std::unique_ptr<control::ControlLoop> loop;
   std::mutex mu;
@@ -102,8 +125,9 @@ struct Rig {
     for (absl::Status s : {base->Configure(), laser->Configure(), pan_tilt->Configure(), cameras->Configure()}) {
       if (!s.ok()) return s;
     }
+    camera = std::make_unique<SwitchableCamera>(cameras.get());
     PerceptionPipeline::Ports ports{
-        cameras.get(), &poses, &clock, &requests, &captured, &results, [this](avs::v1::Telemetry t) {
+        camera.get(), &poses, &clock, &requests, &captured, &results, [this](avs::v1::Telemetry t) {
           std::lock_guard<std::mutex> lock(mu);
           telemetry.push_back(std::move(t));
         }};
@@ -199,8 +223,10 @@ TEST_F(PerceptionPipelineTest, AViewOfTheBoxFindsItWhereItIsAndOneAwayFindsNothi
   std::optional<control::CommandDone> done = rig.View(1, view, 0.0, tilt_up);
   ASSERT_TRUE(done) << "the view did not end";
   EXPECT_EQ(done->outcome, control::CommandOutcome::kSucceeded);
-  std::optional<std::vector<avs::v1::Detection>> detections = rig.results.Take(1);
-  ASSERT_TRUE(detections);
+  std::optional<link::ViewOutcome> outcome = rig.results.Take(1);
+  ASSERT_TRUE(outcome);
+  EXPECT_EQ(outcome->error, "");
+  const std::vector<avs::v1::Detection>* detections = &outcome->detections;
   ASSERT_FALSE(detections->empty()) << "the box was not found";
   const avs::v1::Detection& d = detections->front();
   EXPECT_EQ(d.label(), "cereal_box");
@@ -218,11 +244,28 @@ TEST_F(PerceptionPipelineTest, AViewOfTheBoxFindsItWhereItIsAndOneAwayFindsNothi
   done = rig.View(2, {view.x, view.y, 0.0}, 0.0, tilt_up);
   ASSERT_TRUE(done);
   EXPECT_EQ(done->outcome, control::CommandOutcome::kSucceeded);
-  detections = rig.results.Take(2);
-  ASSERT_TRUE(detections);
+  outcome = rig.results.Take(2);
+  ASSERT_TRUE(outcome);
+  detections = &outcome->detections;
   EXPECT_TRUE(detections->empty()) << detections->front().label();
   EXPECT_EQ(rig.pipeline->stats().views.load(), 2u);
   EXPECT_EQ(rig.pipeline->stats().views_failed.load(), 0u);
+}
+
+TEST_F(PerceptionPipelineTest, AViewWhoseCaptureFailsEndsFailedWithTheReason) {
+  Rig& rig = *rig_;
+  const control::Pose2 view{rig.p_map_box[0] + 1.5, rig.p_map_box[1], kPi};
+  const uint64_t failed_before = rig.pipeline->stats().views_failed.load();
+  rig.camera->fail_captures = true;
+  std::optional<control::CommandDone> done = rig.View(7, view, 0.0, 0.0);
+  rig.camera->fail_captures = false;
+  ASSERT_TRUE(done) << "the view did not end";
+  EXPECT_EQ(done->outcome, control::CommandOutcome::kFailed);
+  std::optional<link::ViewOutcome> outcome = rig.results.Take(7);
+  ASSERT_TRUE(outcome);
+  EXPECT_NE(outcome->error.find("camera: no frame"), std::string::npos) << outcome->error;
+  EXPECT_TRUE(outcome->detections.empty());
+  EXPECT_EQ(rig.pipeline->stats().views_failed.load(), failed_before + 1);
 }
 
 TEST_F(PerceptionPipelineTest, StreamsDepthAppearanceImagesAndLandmarks) {

@@ -304,7 +304,7 @@ void ControlLoop::ProcessView(double now_s, double* v, double* w) noexcept {
   if (settled_since_s_ < 0) settled_since_s_ = now_s;
   if (now_s - settled_since_s_ < config_.view_settle_s) return;
   if (ports_.capture_requests == nullptr) {  // no camera (the link rejects such views)
-    Finish(CommandOutcome::kTimedOut, now_s);
+    Finish(CommandOutcome::kFailed, now_s);
     return;
   }
   CaptureRequest request;
@@ -325,7 +325,7 @@ void ControlLoop::ReceiveCaptures(double now_s) noexcept {
     // Only the active view's answer counts: a preempted view's comes too late.
     if (have_active_ && active_.kind == CommandKind::kProcessView && view_phase_ == ViewPhase::kCapture &&
         capture_.command_id == active_.id) {
-      Finish(capture_.ok ? CommandOutcome::kSucceeded : CommandOutcome::kTimedOut, now_s);
+      Finish(capture_.ok ? CommandOutcome::kSucceeded : CommandOutcome::kFailed, now_s);
     }
   }
 }

@@ -317,11 +317,11 @@ TEST(ProcessViewTest, SettleTimeIsConfigurable) {
   }
 }
 
-TEST(ProcessViewTest, APerceptionFailureOrSilenceEndsTimedOut) {
+TEST(ProcessViewTest, APerceptionFailureEndsFailedAndSilenceEndsTimedOut) {
   Rig rig;
   rig.ViewAt(0.5, 0.0, 0.0, 0.0, 0.0);
   ASSERT_TRUE(rig.RunUntilCapture(10.0));
-  rig.AnswerCapture(1, false, CommandOutcome::kTimedOut);
+  rig.AnswerCapture(1, false, CommandOutcome::kFailed);
   CommandDone done;
 
   rig.ViewAt(0.5, 0.0, 0.0, 0.0, 0.0, 2);

@@ -60,7 +60,8 @@ struct CaptureDone {
   bool ok = false;
 };
 
-enum class CommandOutcome : uint8_t { kSucceeded, kPreempted, kBlocked, kAbortedSafety, kTimedOut };
+// kFailed: the robot could not do it (a PROCESSVIEW whose capture or detection failed).
+enum class CommandOutcome : uint8_t { kSucceeded, kPreempted, kBlocked, kAbortedSafety, kTimedOut, kFailed };
 
 struct CommandDone {
   uint64_t id = 0;

@@ -37,6 +37,7 @@ avs::v1::CommandOutcome ToProto(control::CommandOutcome o) {
     case control::CommandOutcome::kBlocked: return avs::v1::COMMAND_OUTCOME_BLOCKED;
     case control::CommandOutcome::kAbortedSafety: return avs::v1::COMMAND_OUTCOME_ABORTED_SAFETY;
     case control::CommandOutcome::kTimedOut: return avs::v1::COMMAND_OUTCOME_TIMED_OUT;
+    case control::CommandOutcome::kFailed: return avs::v1::COMMAND_OUTCOME_FAILED;
   }
   return avs::v1::COMMAND_OUTCOME_UNSPECIFIED;
 }
@@ -140,10 +141,11 @@ void RobotLinkClient::DrainLoop(std::deque<avs::v1::ConnectRequest>* out) {
     result->mutable_final_pose_odom()->set_y(done.pose_odom.y);
     result->mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
     if (view_results_ != nullptr) {
-      std::optional<std::vector<avs::v1::Detection>> detections = view_results_->Take(done.id);
-      if (detections && done.outcome == control::CommandOutcome::kSucceeded) {
-        for (avs::v1::Detection& d : *detections) *result->add_detections() = std::move(d);
+      std::optional<ViewOutcome> view = view_results_->Take(done.id);
+      if (view && done.outcome == control::CommandOutcome::kSucceeded) {
+        for (avs::v1::Detection& d : view->detections) *result->add_detections() = std::move(d);
       }
+      if (view && done.outcome == control::CommandOutcome::kFailed) result->set_message(view->error);
     }
     Record(recorder::kResultTopic, *result);
     out->push_back(std::move(m));

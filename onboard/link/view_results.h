@@ -1,7 +1,7 @@
-// Detections of processed views (PROCESSVIEW), handed from the perception
-// thread to the link by command id: the perception Put()s a view's detections
-// before it tells the control loop the view is done, so when the loop's
-// CommandDone reaches the link the detections are there to Take() into the
+// Outcomes of processed views (PROCESSVIEW), handed from the perception thread
+// to the link by command id: the perception Put()s a view's detections, or why
+// it failed, before it tells the control loop the view is done, so when the
+// loop's CommandDone reaches the link they are there to Take() into the
 // CommandResult.
 //
 // Bounded: at most `capacity` views are held; the oldest entry goes first (a
@@ -13,6 +13,7 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -20,11 +21,16 @@
 
 namespace avs::onboard::link {
 
+struct ViewOutcome {
+  std::vector<avs::v1::Detection> detections;  // what the detector found (possibly nothing)
+  std::string error;                            // why the view failed; empty when it was processed
+};
+
 class ViewResults {
  public:
   explicit ViewResults(size_t capacity = 16) : capacity_(capacity < 1 ? 1 : capacity) {}
 
-  void Put(uint64_t command_id, std::vector<avs::v1::Detection> detections) {
+  void Put(uint64_t command_id, ViewOutcome outcome) {
     std::lock_guard<std::mutex> lock(mu_);
     for (auto it = entries_.begin(); it != entries_.end(); ++it) {
       if (it->first == command_id) {
@@ -32,16 +38,16 @@ class ViewResults {
         break;
       }
     }
-    entries_.emplace_back(command_id, std::move(detections));
+    entries_.emplace_back(command_id, std::move(outcome));
     while (entries_.size() > capacity_) entries_.pop_front();
   }
 
-  // The detections of `command_id` (removed), or nullopt if none were put.
-  std::optional<std::vector<avs::v1::Detection>> Take(uint64_t command_id) {
+  // The outcome of `command_id` (removed), or nullopt if none was put.
+  std::optional<ViewOutcome> Take(uint64_t command_id) {
     std::lock_guard<std::mutex> lock(mu_);
     for (auto it = entries_.begin(); it != entries_.end(); ++it) {
       if (it->first == command_id) {
-        std::vector<avs::v1::Detection> out = std::move(it->second);
+        ViewOutcome out = std::move(it->second);
         entries_.erase(it);
         return out;
       }
@@ -57,7 +63,7 @@ class ViewResults {
  private:
   const size_t capacity_;
   mutable std::mutex mu_;
-  std::deque<std::pair<uint64_t, std::vector<avs::v1::Detection>>> entries_;
+  std::deque<std::pair<uint64_t, ViewOutcome>> entries_;
 };
 
 }  // namespace avs::onboard::link

@@ -41,6 +41,8 @@ avs::v1::CommandOutcome ToProto(control::CommandOutcome outcome) {
       return avs::v1::COMMAND_OUTCOME_ABORTED_SAFETY;
     case control::CommandOutcome::kTimedOut:
       return avs::v1::COMMAND_OUTCOME_TIMED_OUT;
+    case control::CommandOutcome::kFailed:
+      return avs::v1::COMMAND_OUTCOME_FAILED;
   }
   return avs::v1::COMMAND_OUTCOME_UNSPECIFIED;
 }
