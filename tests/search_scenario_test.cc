@@ -164,6 +164,22 @@ TEST_F(SearchScenarioTest, FromTheCorridorTheRobotFindsTheCerealBoxInTheKitchen)
   }
   EXPECT_GT(plans, 0) << transcript;
   EXPECT_TRUE(searched) << "the box was found by a room search's PROCESSVIEW\n" << transcript;
+
+  // The place map carries the robot's path for the Fig. 11 picture: as long as the
+  // distance the search reports, from the start to where the box was seen.
+  avs::v1::GetPlaceMapRequest map_request;
+  map_request.set_robot_id("avs-robot-1");
+  avs::v1::GetPlaceMapResponse map;
+  ASSERT_TRUE(search_->GetPlaceMap(Context().get(), map_request, &map).ok());
+  const auto& path = map.place_map().robot_path();
+  ASSERT_GE(path.size(), 20);
+  double length = 0;
+  for (int i = 1; i < path.size(); ++i) {
+    length += std::hypot(path[i].x() - path[i - 1].x(), path[i].y() - path[i - 1].y());
+  }
+  EXPECT_NEAR(length, done.trajectory_m(), 0.2 * done.trajectory_m());
+  EXPECT_LT(std::hypot(path[0].x(), path[0].y()), 0.5) << "the map frame is the odometry frame at the start";
+  EXPECT_LT(std::hypot(path[path.size() - 1].x() - box[0], path[path.size() - 1].y() - box[1]), 2.5);
 }
 
 TEST_F(SearchScenarioTest, CancellingStopsTheSearchAndBadRequestsAreRefused) {

@@ -101,7 +101,15 @@ absl::StatusOr<avs::v1::PlaceMap> AvsServer::PlaceMapOf(const std::string& robot
   empty.mutable_header()->set_frame_id("map");
   if (robot == nullptr) return empty;
   std::lock_guard<std::mutex> lock(robot->mu);
-  return robot->model ? robot->model->place_map() : empty;
+  if (!robot->model) return empty;
+  avs::v1::PlaceMap map = robot->model->place_map();
+  for (const mapping::Pose2& X : robot->model->robot_path()) {
+    avs::v1::Pose2D* q = map.add_robot_path();
+    q->set_x(X.p.x);
+    q->set_y(X.p.y);
+    q->set_yaw(X.yaw_rad);
+  }
+  return map;
 }
 
 // --- Map exports (GetOccupancyGrid, GetOctoMap) ---

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -60,7 +61,9 @@ std::string Pie(double cx, double cy, double r, const std::vector<Slice>& slices
 
 }  // namespace
 
-std::string PlaceMapToSvg(const avs::v1::PlaceMap& map, const SvgOptions& o) {
+std::string PlaceMapToSvg(const avs::v1::PlaceMap& map, const SvgOptions& o, const avs::v1::OccupancyGrid* floor) {
+  const bool grid_ok = floor != nullptr && floor->resolution_m() > 0 && std::isfinite(floor->resolution_m()) &&
+                       floor->cells().size() == size_t{floor->width()} * floor->height();
   // Extent of everything drawn.
   double min_x = 0, max_x = 1, min_y = 0, max_y = 1;
   bool any = false;
@@ -79,13 +82,34 @@ std::string PlaceMapToSvg(const avs::v1::PlaceMap& map, const SvgOptions& o) {
   for (const auto& p : map.places()) extend(p.pose().x(), p.pose().y());
   for (const auto& h : map.placeholders()) extend(h.pose().x(), h.pose().y());
   for (const auto& d : map.doors()) extend(d.pose().x(), d.pose().y());
+  for (const auto& q : map.robot_path()) extend(q.x(), q.y());
+  if (grid_ok) {  // the cells it knows, not the grid's allocated extent
+    const double res = floor->resolution_m();
+    for (uint32_t j = 0; j < floor->height(); ++j) {
+      for (uint32_t i = 0; i < floor->width(); ++i) {
+        if (static_cast<uint8_t>(floor->cells()[size_t{j} * floor->width() + i]) == 255) continue;
+        extend(floor->origin().x() + res * i, floor->origin().y() + res * j);
+        extend(floor->origin().x() + res * (i + 1), floor->origin().y() + res * (j + 1));
+      }
+    }
+  }
   min_x -= o.margin_m;
   min_y -= o.margin_m;
   max_x += o.margin_m;
   max_y += o.margin_m;
   const double s = o.pixels_per_m;
   const double legend_h = 24;
-  const double width = (max_x - min_x) * s, height = (max_y - min_y) * s + legend_h;
+  // Wide enough for the legend's row too (one entry per category drawn).
+  std::set<std::string> categories;
+  for (const auto& room : map.rooms()) {
+    for (const auto& c : room.category()) categories.insert(c.category());
+  }
+  for (const auto& h : map.placeholders()) {
+    for (const auto& c : h.new_room_category()) categories.insert(c.category());
+  }
+  double legend_w = 6;
+  for (const std::string& c : categories) legend_w += 24 + 7.0 * static_cast<double>(c.size());
+  const double width = std::max((max_x - min_x) * s, legend_w), height = (max_y - min_y) * s + legend_h;
   auto px = [&](double x) { return (x - min_x) * s; };
   auto py = [&](double y) { return (max_y - y) * s + legend_h; };  // y up
   const double r = o.place_radius_m * s;
@@ -101,6 +125,29 @@ std::string PlaceMapToSvg(const avs::v1::PlaceMap& map, const SvgOptions& o) {
       "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n",
       width, height, width, height);
   absl::StrAppend(&svg, absl::StrFormat("<title>place map, revision %d</title>\n", map.revision()));
+  if (grid_ok) {
+    // Runs of equal cells per row, free and occupied (unknown stays white).
+    const double res = floor->resolution_m();
+    const std::string& cells = floor->cells();
+    absl::StrAppend(&svg, "<g shape-rendering=\"crispEdges\">\n");
+    for (uint32_t j = 0; j < floor->height(); ++j) {
+      uint32_t i = 0;
+      while (i < floor->width()) {
+        const auto value = static_cast<uint8_t>(cells[size_t{j} * floor->width() + i]);
+        uint32_t end = i + 1;
+        while (end < floor->width() && static_cast<uint8_t>(cells[size_t{j} * floor->width() + end]) == value) ++end;
+        if (value == 0 || value == 100) {
+          const double x0 = floor->origin().x() + res * i, y1 = floor->origin().y() + res * (j + 1);
+          absl::StrAppend(&svg, absl::StrFormat("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
+                                                "fill=\"%s\"/>\n",
+                                                px(x0), py(y1), res * (end - i) * s, res * s,
+                                                value == 100 ? "#222222" : "#eeeeee"));
+        }
+        i = end;
+      }
+    }
+    absl::StrAppend(&svg, "</g>\n");
+  }
   for (const auto& path : map.paths()) {
     auto a = places.find(path.from_place_id()), b = places.find(path.to_place_id());
     if (a == places.end() || b == places.end()) continue;
@@ -144,6 +191,22 @@ std::string PlaceMapToSvg(const avs::v1::PlaceMap& map, const SvgOptions& o) {
                                           px(d.pose().x()), py(d.pose().y()), 0.3 * r,
                                           0.3 + 0.7 * std::clamp(d.probability(), 0.0, 1.0), d.id(), d.width_m(),
                                           d.probability()));
+  }
+  if (!map.robot_path().empty()) {
+    std::string points;
+    for (const auto& q : map.robot_path()) absl::StrAppend(&points, absl::StrFormat("%.1f,%.1f ", px(q.x()), py(q.y())));
+    const auto& first = map.robot_path(0);
+    const auto& last = map.robot_path(map.robot_path_size() - 1);
+    absl::StrAppend(&svg,
+                    absl::StrFormat("<polyline points=\"%s\" fill=\"none\" stroke=\"#111111\" stroke-width=\"2\" stroke-opacity=\"0.85\" "
+                                    "stroke-linejoin=\"round\"><title>robot path, %d poses</title></polyline>\n",
+                                    points, map.robot_path_size()),
+                    absl::StrFormat("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"white\" stroke=\"black\" stroke-width=\"2\"><title>start</title>"
+                                    "</circle>\n",
+                                    px(first.x()), py(first.y())),
+                    absl::StrFormat("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"black\"><title>robot now</title>"
+                                    "</circle>\n",
+                                    px(last.x()), py(last.y())));
   }
   double lx = 6;
   for (const auto& [category, colour] : colours) {

@@ -63,6 +63,50 @@ TEST(PlaceMapSvgTest, PiesPinsDoorsAndALegend) {
   EXPECT_THAT(svg, HasSubstr(">kitchen</text>"));
 }
 
+// Fig. 11: the floor plan from the occupancy grid under the path and the places.
+TEST(PlaceMapSvgTest, TheRobotPathOverTheOccupancyGrid) {
+  avs::v1::PlaceMap m = TwoRooms();
+  for (double x : {0.0, 1.0, 2.5}) {
+    auto* q = m.add_robot_path();
+    q->set_x(x);
+    q->set_y(0.5);
+  }
+  avs::v1::OccupancyGrid grid;
+  grid.set_resolution_m(0.5);
+  grid.set_width(4);
+  grid.set_height(2);
+  grid.mutable_origin()->set_x(-1.0);
+  grid.mutable_origin()->set_y(-1.0);
+  // Bottom row: free, free, occupied, unknown; top row: all unknown.
+  grid.set_cells(std::string{'\0', '\0', static_cast<char>(100), static_cast<char>(255),
+                             static_cast<char>(255), static_cast<char>(255), static_cast<char>(255),
+                             static_cast<char>(255)});
+  SvgOptions options;
+  options.pixels_per_m = 10;
+  options.margin_m = 1.0;
+  const std::string svg = PlaceMapToSvg(m, options, &grid);
+  // Extent: x from -1 (grid) - 1 margin = -2 to 4 (placeholder) + 1 = 5; y from -1 - 1 = -2 to
+  // 0.5 (path) + 1 = 1.5, plus the 24 px legend. Map (x, y) → ((x + 2) * 10, (1.5 - y) * 10 + 24).
+  EXPECT_THAT(svg, HasSubstr("width=\"225\" height=\"59\"")) << "the legend (corridor, kitchen, office) is wider";
+  // One run of two free cells (x -1..0, y -1..-0.5) and one occupied cell; no unknown drawn.
+  EXPECT_THAT(svg, HasSubstr("<rect x=\"10.0\" y=\"44.0\" width=\"10.0\" height=\"5.0\" fill=\"#eeeeee\"/>"));
+  EXPECT_THAT(svg, HasSubstr("<rect x=\"20.0\" y=\"44.0\" width=\"5.0\" height=\"5.0\" fill=\"#222222\"/>"));
+  size_t cells = 0;
+  for (size_t at = svg.find("fill=\"#eeeeee\"/>"); at != std::string::npos; at = svg.find("fill=\"#eeeeee\"/>", at + 1)) {
+    ++cells;
+  }
+  EXPECT_EQ(cells, 1u);
+  EXPECT_THAT(svg, HasSubstr("<polyline points=\"20.0,34.0 30.0,34.0 45.0,34.0 \""));
+  EXPECT_THAT(svg, HasSubstr("robot path, 3 poses"));
+  // Start and end markers at the path's ends; the places are drawn over the floor plan.
+  EXPECT_THAT(svg, HasSubstr("<circle cx=\"20.0\" cy=\"34.0\" r=\"6\" fill=\"white\""));
+  EXPECT_THAT(svg, HasSubstr("<circle cx=\"45.0\" cy=\"34.0\" r=\"6\" fill=\"black\""));
+  EXPECT_LT(svg.find("#222222"), svg.find("place 1, room 1"));
+  // A grid whose cells do not match its size is left out, not read past its end.
+  grid.set_width(40);
+  EXPECT_EQ(PlaceMapToSvg(m, options, &grid).find("#222222"), std::string::npos);
+}
+
 TEST(PlaceMapSvgTest, AnEmptyOrNonFiniteMapStillDraws) {
   avs::v1::PlaceMap m;
   EXPECT_THAT(PlaceMapToSvg(m), HasSubstr("</svg>"));

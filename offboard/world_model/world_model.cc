@@ -141,6 +141,25 @@ absl::Status WorldModel::SaveKnownMap(const std::string& dir) const {
   return world_model::SaveKnownMap(dir, contents);
 }
 
+void WorldModel::RecordPath(const mapping::Pose2& X_map_base) {
+  if (!robot_path_.empty()) {
+    const mapping::Pose2& last = robot_path_.back();
+    const double moved = std::hypot(X_map_base.p.x - last.p.x, X_map_base.p.y - last.p.y);
+    const double turned = std::abs(std::remainder(X_map_base.yaw_rad - last.yaw_rad, 2 * M_PI));
+    if (moved < kPathStepM && turned < kPathTurnRad) return;
+  }
+  robot_path_.push_back(X_map_base);
+  if (robot_path_.size() > kPathMaxPoses) {
+    // Every other pose of the older half: the shape stays, the recent part stays dense.
+    std::vector<mapping::Pose2> thinned;
+    thinned.reserve(kPathMaxPoses);
+    const size_t half = robot_path_.size() / 2;
+    for (size_t i = 0; i < half; i += 2) thinned.push_back(robot_path_[i]);
+    thinned.insert(thinned.end(), robot_path_.begin() + static_cast<std::ptrdiff_t>(half), robot_path_.end());
+    robot_path_ = std::move(thinned);
+  }
+}
+
 absl::Status WorldModel::AddOdometry(const mapping::OdometrySample& sample) {
   if (known_start_ && !start_odometry_seen_) {
     // The start pose is the robot's pose now: map→odom follows from this odometry.
@@ -270,6 +289,7 @@ absl::StatusOr<std::optional<avs::v1::Transform2D>> WorldModel::Add(const avs::v
     sample.X_odom_base = {{o.pose().x(), o.pose().y()}, o.pose().yaw()};
     if (absl::Status s = AddOdometry(sample); !s.ok()) return reject(s);
     ++stats_.odometry;
+    RecordPath(mapper_.map_to_odom().X_map_odom * sample.X_odom_base);
     return std::optional<avs::v1::Transform2D>();
   }
   if (telemetry.has_depth_points()) {

@@ -173,6 +173,11 @@ class WorldModel {
 
   // The place map with its beliefs, as of the last refresh.
   const avs::v1::PlaceMap& place_map() const { return snapshot_; }
+  // The robot's path in the map frame (see PlaceMap.robot_path): a pose every
+  // kPathStepM of travel or kPathTurnRad of turning, thinned to at most kPathMaxPoses.
+  const std::vector<mapping::Pose2>& robot_path() const { return robot_path_; }
+  static constexpr double kPathStepM = 0.1, kPathTurnRad = 0.3;
+  static constexpr size_t kPathMaxPoses = 20000;
   const mapping::Mapper& mapper() const { return mapper_; }
   const place_map::PlaceMap& places() const { return places_; }
   const semantics::ChainGraphModel& semantics() const { return semantics_; }
@@ -211,6 +216,7 @@ class WorldModel {
   const place_map::Place* PlaceNear(mapping::Vec2 p) const;
   absl::Status AddDetection(const avs::v1::Detection& detection);
   absl::Status AddOdometry(const mapping::OdometrySample& sample);
+  void RecordPath(const mapping::Pose2& X_map_base);
   // The place map from the robot's pose (when due: place_map_still_m), then RefreshRegions,
   // and RefreshBeliefs always.
   absl::Status Refresh(double stamp_s);
@@ -259,6 +265,7 @@ class WorldModel {
   bool start_odometry_seen_ = false;
   int start_attempts_ = 0;
   std::deque<mapping::OdometrySample> start_odometry_;
+  std::vector<mapping::Pose2> robot_path_;
 };
 
 }  // namespace avs::offboard::world_model

@@ -169,7 +169,8 @@ int Run(int argc, char** argv) {
                                 "  search get SEARCH_ID\n"
                                 "  search cancel SEARCH_ID\n"
                                 "  map get --robot R           the robot's place map: rooms, doors, placeholders (--json: all)\n"
-                                "  map svg FILE --robot R      draw it (places as pies of room categories, as in the paper's Fig. 2)\n"
+                                "  map svg FILE --robot R      draw it: places as pies of room categories (the paper's Fig. 2) over the\n"
+                                "                              grid, with the robot's path (Fig. 11)\n"
                                 "  map grid OUT_PREFIX --robot R   occupancy grid as OUT_PREFIX.pgm + OUT_PREFIX.yaml (map_server)\n"
                                 "  map octomap FILE.bt --robot R [--room N]  a room's OctoMap (default: the whole map) as .bt\n"
                                 "Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.");
@@ -393,8 +394,15 @@ int Run(int argc, char** argv) {
     avs::v1::GetPlaceMapResponse response;
     grpc::Status status = GetPlaceMap(search.get(), o, &response);
     if (!status.ok()) return StatusExit(status, "map svg");
+    // The robot's occupancy grid as the floor plan under it, when it has one yet.
+    grpc::ClientContext grid_context;
+    PrepareContext(&grid_context, o, false);
+    avs::v1::GetOccupancyGridRequest grid_request;
+    grid_request.set_robot_id(o.robot);
+    avs::v1::GetOccupancyGridResponse grid;
+    const bool have_grid = search->GetOccupancyGrid(&grid_context, grid_request, &grid).ok();
     std::ofstream out(args[2]);
-    out << avs::offboard::world_model::PlaceMapToSvg(response.place_map());
+    out << avs::offboard::world_model::PlaceMapToSvg(response.place_map(), {}, have_grid ? &grid.grid() : nullptr);
     if (!out) {
       std::cerr << "avsctl: cannot write '" << args[2] << "'\n";
       return 1;
