@@ -26,6 +26,6 @@ endif()
 # FOUND, within 0.5 m of where it is; the oracle on the same episode no longer.
 avs_cc_test(NAME bench_search_trial_test SRCS trial_test.cc DEPS avs::bench_search
   LABELS integration TIMEOUT 300)
-# The paper's qualitative runs (§VIII-C, Fig. 11 b-f), in-process on simulated time.
+# The paper's qualitative runs (§VIII-C, Fig. 11 d, e, f), in-process on simulated time.
 avs_cc_test(NAME bench_search_fig11_test SRCS fig11_test.cc DEPS avs::bench_search avs::sim_world absl::strings
   absl::str_format LABELS integration TIMEOUT 900)
