@@ -54,6 +54,14 @@ avs_cc_test(NAME replay_integration_test
   LABELS integration TIMEOUT 300)
 add_dependencies(replay_integration_test avs-server avs-onboard)
 
+# Saved maps (SaveMap, ListMaps, known-map StartSearch) on the real server with a simulated
+# robot: statuses of bad requests, corrupt archives, avsctl map save / search start --map.
+avs_cc_test(NAME known_map_server_test
+  SRCS known_map_server_test.cc
+  DEPS avs::test_process avs::protos gRPC::grpc++
+  LABELS integration TIMEOUT 300)
+add_dependencies(known_map_server_test avs-server avs-onboard avsctl)
+
 # Whole searches with the real server and robot processes (the paper's Fig. 11 runs).
 avs_cc_test(NAME search_scenario_test
   SRCS search_scenario_test.cc

@@ -4,9 +4,11 @@
 // starts a search with SearchService.StartSearch and watches it; the test asserts what that user
 // would check: the search ends FOUND with the box where it really is, the decisions say why the
 // robot went where it went, and cancelling stops the robot.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <thread>
@@ -33,34 +35,48 @@ class SearchScenarioTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = MakeTempDir();
-    const std::string port_file = dir_ + "/server.port";
-    server_ = std::make_unique<Process>(
-        std::vector<std::string>{BinPath("avs-server"), "--listen", "127.0.0.1:0", "--port-file", port_file}, dir_,
-        "server");
+    StartServer();
+  }
+  void TearDown() override {
+    StopRobot();
+    StopServer();
+    std::filesystem::remove_all(dir_);
+  }
+
+  // avs-server on a free port, its saved maps in dir_/maps (kept across restarts).
+  void StartServer() {
+    const std::string port_file = dir_ + "/server" + std::to_string(++servers_) + ".port";
+    server_ = std::make_unique<Process>(std::vector<std::string>{BinPath("avs-server"), "--listen", "127.0.0.1:0",
+                                                                 "--port-file", port_file, "--maps-dir", dir_ + "/maps"},
+                                        dir_, "server" + std::to_string(servers_));
     ASSERT_TRUE(WaitFor([&] { return !ReadFile(port_file).empty(); }, std::chrono::seconds(10))) << server_->Stderr();
     address_ = "127.0.0.1:" + ReadFile(port_file);
     while (!address_.empty() && (address_.back() == '\n' || address_.back() == ' ')) address_.pop_back();
     search_ = avs::v1::SearchService::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
   }
-  void TearDown() override {
-    if (onboard_) {
-      onboard_->Signal(SIGINT);
-      onboard_->Wait(std::chrono::seconds(10));
-    }
+  void StopServer() {
+    if (!server_) return;
     server_->Signal(SIGTERM);
     EXPECT_EQ(server_->Wait(std::chrono::seconds(15)), std::optional<int>(0)) << server_->Stderr();
-    std::filesystem::remove_all(dir_);
+    server_.reset();
+  }
+  void StopRobot() {
+    if (!onboard_) return;
+    onboard_->Signal(SIGINT);
+    onboard_->Wait(std::chrono::seconds(10));
+    onboard_.reset();
   }
 
-  // The robot at `start` (world frame) in three_rooms with the box on the kitchen table.
-  void StartRobot(std::array<double, 3> start) {
+  // The robot at `start` (world frame) in three_rooms, with the box on the kitchen table
+  // unless `with_box` is false.
+  void StartRobot(std::array<double, 3> start, bool with_box = true) {
     start_ = start;
     const std::string pose = std::to_string(start[0]) + "," + std::to_string(start[1]) + "," + std::to_string(start[2]);
-    onboard_ = std::make_unique<Process>(
-        std::vector<std::string>{BinPath("avs-onboard"), "--config", "firmware_config/robot.yaml", "--server", address_,
-                                 "--no-record", "--world", "tools/sim/worlds/three_rooms.yaml", "--place-object", kBox,
-                                 "--start", pose, "--time-scale", std::to_string(kTimeScale)},
-        dir_, "onboard");
+    std::vector<std::string> argv = {BinPath("avs-onboard"), "--config", "firmware_config/robot.yaml", "--server",
+                                     address_, "--no-record", "--world", "tools/sim/worlds/three_rooms.yaml",
+                                     "--start", pose, "--time-scale", std::to_string(kTimeScale)};
+    if (with_box) argv.insert(argv.end(), {"--place-object", kBox});
+    onboard_ = std::make_unique<Process>(argv, dir_, "onboard" + std::to_string(++robots_));
     ASSERT_TRUE(WaitFor(
         [&] {
           avs::v1::ListRobotsResponse r;
@@ -80,8 +96,9 @@ class SearchScenarioTest : public ::testing::Test {
 
   grpc::Status Start(const std::string& label, avs::v1::Search* out,
                      avs::v1::MapMode mode = avs::v1::MAP_MODE_UNKNOWN,
-                     avs::v1::SearchMethod method = avs::v1::SEARCH_METHOD_INFORMED) {
-    avs::v1::StartSearchRequest request;
+                     avs::v1::SearchMethod method = avs::v1::SEARCH_METHOD_INFORMED,
+                     const avs::v1::StartSearchRequest& known = {}) {
+    avs::v1::StartSearchRequest request = known;
     request.set_robot_id("avs-robot-1");
     request.set_target_label(label);
     request.set_method(method);
@@ -116,6 +133,7 @@ class SearchScenarioTest : public ::testing::Test {
   }
 
   std::string dir_, address_;
+  int servers_ = 0, robots_ = 0;
   std::array<double, 3> start_{};
   std::unique_ptr<Process> server_, onboard_;
   std::unique_ptr<avs::v1::SearchService::Stub> search_;
@@ -186,7 +204,8 @@ TEST_F(SearchScenarioTest, CancellingStopsTheSearchAndBadRequestsAreRefused) {
   StartRobot({1.0, 5.0, 0.0});
   avs::v1::Search search;
   EXPECT_EQ(Start("unicorn", &search).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(Start("cereal_box", &search, avs::v1::MAP_MODE_KNOWN).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(Start("cereal_box", &search, avs::v1::MAP_MODE_KNOWN).error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+      << "a known-map search names its map and start pose";
   ASSERT_TRUE(Start("cereal_box", &search).ok());
   // Let it decide and start driving, then cancel.
   ASSERT_TRUE(WaitFor([&] { return Get(search.search_id()).decisions() > 0; }, std::chrono::seconds(30)))
@@ -212,6 +231,112 @@ TEST_F(SearchScenarioTest, CancellingStopsTheSearchAndBadRequestsAreRefused) {
   EXPECT_EQ(Get(search.search_id()).state(), avs::v1::SEARCH_STATE_CANCELLED);
   avs::v1::Search again;
   EXPECT_TRUE(WaitFor([&] { return Start("mug", &again).ok(); }, std::chrono::seconds(10)));
+}
+
+// Drives the robot along `route` (map-frame points from the map origin, where it starts),
+// one FollowPath per leg. A leg has ended when the robot drove its length (to within
+// 0.6 m: goal tolerance and odometry scale) and stands still; its odometry drifts from the
+// map frame, so the distance driven is compared, not the position (as
+// tools/record/record_three_rooms.sh does). False (and why) if a leg does not end in 90 s.
+::testing::AssertionResult DriveRoute(avs::v1::SearchService::Stub* search, const std::string& robot,
+                                      const std::vector<std::array<double, 2>>& route) {
+  auto pose = [&] {
+    avs::v1::ListRobotsResponse r;
+    (void)search->ListRobots(Context().get(), {}, &r);
+    return r.robots_size() > 0 ? r.robots(0).pose_odom() : avs::v1::Pose2D();
+  };
+  std::array<double, 2> from{0.0, 0.0};
+  for (const auto& to : route) {
+    avs::v1::SendCommandRequest request;
+    request.set_robot_id(robot);
+    auto* follow = request.mutable_command()->mutable_follow_path();
+    follow->set_max_speed_mps(0.4);
+    auto* w = follow->add_waypoints();
+    w->set_x(to[0]);
+    w->set_y(to[1]);
+    avs::v1::SendCommandResponse response;
+    grpc::Status s = search->SendCommand(Context().get(), request, &response);
+    if (!s.ok() || response.ack().status() != avs::v1::ACK_STATUS_ACCEPTED) {
+      return ::testing::AssertionFailure() << "leg to (" << to[0] << ", " << to[1] << "): " << s.error_message()
+                                           << " " << response.ShortDebugString();
+    }
+    const double length = std::hypot(to[0] - from[0], to[1] - from[1]);
+    avs::v1::Pose2D last = pose();
+    double driven = 0;
+    const bool ended = WaitFor(
+        [&] {
+          std::this_thread::sleep_for(std::chrono::milliseconds(400));
+          const avs::v1::Pose2D now = pose();
+          const double step = std::hypot(now.x() - last.x(), now.y() - last.y());
+          driven += step;
+          last = now;
+          return step < 0.005 && driven > length - 0.6;
+        },
+        std::chrono::seconds(90));
+    if (!ended) {
+      return ::testing::AssertionFailure() << "leg to (" << to[0] << ", " << to[1] << ") did not end: " << driven
+                                           << " m of " << length << " m driven";
+    }
+    from = to;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// The paper's known-map condition (§VIII-B): a first run maps the floor and its map is saved;
+// later — a new server, a new robot process at another start — a search starts on the saved
+// map. The rooms are known from the start (their categories are not: the beliefs start from
+// the priors), and the robot finds the box, reported in the saved map's frame.
+TEST_F(SearchScenarioTest, OnTheMapOfAnEarlierRunTheRobotFindsTheCerealBox) {
+  // Run 1: no box; along the corridor and into every room (tools/record/record_three_rooms.sh's
+  // route), in the map frame = the odometry frame at the world start (1, 5, 0).
+  StartRobot({1.0, 5.0, 0.0}, /*with_box=*/false);
+  ASSERT_TRUE(DriveRoute(search_.get(), "avs-robot-1",
+                         {{1.5, 0.0}, {1.5, 3.0}, {1.5, 0.0}, {6.5, 0.0}, {6.5, -2.8}, {6.5, 0.0}, {10.2, 0.0},
+                          {12.8, 0.0}}))
+      << onboard_->Stderr();
+  avs::v1::SaveMapRequest save;
+  save.set_robot_id("avs-robot-1");
+  save.set_name("three_rooms_run1");
+  avs::v1::SaveMapResponse saved;
+  grpc::Status status = search_->SaveMap(Context().get(), save, &saved);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_GE(saved.rooms(), 3u) << "the corridor and the rooms off it";
+  EXPECT_GE(saved.doors(), 2u);
+  EXPECT_GT(saved.octomap_leaves(), 0u);
+  StopRobot();
+  StopServer();
+
+  // Run 2: a new server on the same maps, the robot in the corridor east of the kitchen door,
+  // facing west, the box on the kitchen table.
+  StartServer();
+  avs::v1::ListMapsResponse maps;
+  ASSERT_TRUE(search_->ListMaps(Context().get(), {}, &maps).ok());
+  ASSERT_EQ(maps.maps_size(), 1);
+  EXPECT_EQ(maps.maps(0).name(), "three_rooms_run1");
+  StartRobot({9.0, 5.0, M_PI});
+  avs::v1::StartSearchRequest known;
+  known.set_known_map("three_rooms_run1");
+  known.mutable_start_pose_map()->set_x(9.0 - 1.0);
+  known.mutable_start_pose_map()->set_y(5.0 - 5.0);
+  known.mutable_start_pose_map()->set_yaw(M_PI);
+  avs::v1::Search search;
+  status = Start("cereal_box", &search, avs::v1::MAP_MODE_KNOWN, avs::v1::SEARCH_METHOD_INFORMED, known);
+  ASSERT_TRUE(status.ok()) << status.error_message() << server_->Stderr();
+  EXPECT_EQ(search.known_map(), "three_rooms_run1");
+  const std::vector<avs::v1::SearchEvent> events = Watch(search.search_id(), std::chrono::seconds(600));
+  const std::string transcript = Transcript(events);
+  const avs::v1::Search done = Get(search.search_id());
+  ASSERT_EQ(done.state(), avs::v1::SEARCH_STATE_FOUND)
+      << transcript << "server:\n" << server_->Stderr() << "onboard:\n" << onboard_->Stderr();
+  // The box in the saved map's frame: world minus run 1's start.
+  EXPECT_LT(std::hypot(done.found().position().x() - (kBoxWorld[0] - 1.0), done.found().position().y() - (kBoxWorld[1] - 5.0)),
+            0.5)
+      << done.found().DebugString();
+  // The first beliefs the search reports, before the robot moved: the saved map's rooms.
+  const auto first = std::find_if(events.begin(), events.end(), [](const auto& e) { return e.has_beliefs(); });
+  ASSERT_NE(first, events.end());
+  EXPECT_EQ(first->beliefs().rooms_size(), static_cast<int>(saved.rooms())) << transcript;
+  EXPECT_THAT(server_->Stderr(), ::testing::HasSubstr("world model replaced by saved map 'three_rooms_run1'"));
 }
 
 }  // namespace

@@ -127,16 +127,18 @@ SearchRunner::SearchRunner(service::SessionRegistry* sessions, service::SearchRe
 
 SearchRunner::~SearchRunner() { Shutdown(); }
 
-absl::Status SearchRunner::Start(const avs::v1::Search& search) {
+absl::Status SearchRunner::CanStart(const avs::v1::Search& search) const {
   if (!knowledge_) return absl::FailedPreconditionError("the server has no knowledge loaded (--knowledge-dir)");
   if (knowledge_->FindObject(search.target_label()) < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("unknown target label '", search.target_label(), "': the knowledge has no such object"));
   }
-  if (search.map_mode() == avs::v1::MAP_MODE_KNOWN) {
-    return absl::FailedPreconditionError("known-map searches need a saved map; none is loaded on this server");
-  }
   if (stopping_) return absl::UnavailableError("the server is shutting down");
+  return absl::OkStatus();
+}
+
+absl::Status SearchRunner::Start(const avs::v1::Search& search) {
+  if (absl::Status s = CanStart(search); !s.ok()) return s;
   Reap();
   auto running = std::make_unique<Running>();
   running->env = std::make_unique<Environment>(this, search);

@@ -48,8 +48,12 @@ class SearchRunner {
                std::optional<knowledge::Knowledge> knowledge, ModelAccess models, SearchRunnerOptions options = {});
   ~SearchRunner();
 
-  // Starts the executive of a RUNNING search. FAILED_PRECONDITION without knowledge or for a
-  // known-map search without a saved map.
+  // Whether Start would take the search: FAILED_PRECONDITION without knowledge,
+  // INVALID_ARGUMENT for a target the knowledge does not know, UNAVAILABLE while shutting
+  // down. A known-map search runs on whatever world model the robot has when its executive
+  // starts: the server loads the saved map into it first (AvsServer).
+  absl::Status CanStart(const avs::v1::Search& search) const;
+  // Starts the executive of a RUNNING search (CanStart's errors).
   absl::Status Start(const avs::v1::Search& search);
   // An opportunistic detection in a robot's telemetry.
   void OnDetection(const std::string& robot_id, const avs::v1::Detection& detection);

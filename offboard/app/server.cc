@@ -1,6 +1,7 @@
 #include "offboard/app/server.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -14,6 +15,25 @@
 
 namespace avs::offboard::app {
 namespace {
+
+absl::Status NoMapsDir() {
+  return absl::FailedPreconditionError(
+      "this server keeps no maps: start avs-server with --maps-dir DIR (or maps_dir in its config file)");
+}
+
+google::protobuf::Timestamp ToTimestamp(double seconds) {
+  google::protobuf::Timestamp t;
+  const double whole = std::floor(seconds);
+  t.set_seconds(static_cast<int64_t>(whole));
+  t.set_nanos(std::min(999999999, static_cast<int>((seconds - whole) * 1e9)));
+  return t;
+}
+
+void SetPose(const mapping::Pose2& X, avs::v1::Pose2D* out) {
+  out->set_x(X.p.x);
+  out->set_y(X.p.y);
+  out->set_yaw(X.yaw_rad);
+}
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -43,7 +63,17 @@ AvsServer::AvsServer(ServerConfig config, std::optional<knowledge::Knowledge> kn
       [this](const std::string& robot_id, const avs::v1::Telemetry& t) { telemetry_.Dispatch(robot_id, t); });
   search_service_.SetPlaceMapProvider([this](const std::string& robot_id) { return PlaceMapOf(robot_id); });
   WireMapExports();
-  search_service_.SetSearchStarter([this](const avs::v1::Search& search) { return runner_.Start(search); });
+  if (!config_.maps_dir.empty()) maps_ = std::make_unique<MapStore>(config_.maps_dir);
+  search_service_.SetMapSaver([this](const avs::v1::SaveMapRequest& request) { return SaveMapOf(request); });
+  search_service_.SetMapLister([this] { return ListSavedMaps(); });
+  search_service_.SetSearchStarter(
+      [this](const avs::v1::Search& search, const avs::v1::StartSearchRequest& request) -> absl::Status {
+        if (absl::Status s = runner_.CanStart(search); !s.ok()) return s;
+        if (search.map_mode() == avs::v1::MAP_MODE_KNOWN) {
+          if (absl::Status s = LoadKnownMapFor(search, request); !s.ok()) return s;
+        }
+        return runner_.Start(search);
+      });
 }
 
 absl::Status AvsServer::WithModel(const std::string& robot_id,
@@ -55,16 +85,17 @@ absl::Status AvsServer::WithModel(const std::string& robot_id,
   return fn(*robot->model);
 }
 
+std::shared_ptr<AvsServer::RobotModel> AvsServer::RobotModelSlot(const std::string& robot_id) {
+  std::lock_guard<std::mutex> lock(models_mu_);
+  std::shared_ptr<RobotModel>& slot = models_[robot_id];
+  if (slot == nullptr) slot = std::make_shared<RobotModel>();
+  return slot;
+}
+
 void AvsServer::OnTelemetry(const std::string& robot_id, const avs::v1::Telemetry& telemetry) {
   if (telemetry.has_detection()) runner_.OnDetection(robot_id, telemetry.detection());
   if (telemetry.has_image() || telemetry.has_drive_state() || telemetry.has_safety_state()) return;
-  std::shared_ptr<RobotModel> robot;
-  {
-    std::lock_guard<std::mutex> lock(models_mu_);
-    std::shared_ptr<RobotModel>& slot = models_[robot_id];
-    if (slot == nullptr) slot = std::make_shared<RobotModel>();
-    robot = slot;
-  }
+  std::shared_ptr<RobotModel> robot = RobotModelSlot(robot_id);
   std::lock_guard<std::mutex> lock(robot->mu);
   if (!robot->model) {
     knowledge::Knowledge k;
@@ -72,7 +103,7 @@ void AvsServer::OnTelemetry(const std::string& robot_id, const avs::v1::Telemetr
       k = *knowledge_;
     }
     absl::StatusOr<world_model::WorldModel> created = world_model::WorldModel::Create(
-        {}, std::move(k), knowledge_ ? classifiers_ : std::nullopt);
+        model_options_, std::move(k), knowledge_ ? classifiers_ : std::nullopt);
     if (!created.ok()) {
       std::fprintf(stderr, "avs-server: %s: no world model: %s\n", robot_id.c_str(),
                    std::string(created.status().message()).c_str());
@@ -154,6 +185,101 @@ absl::StatusOr<avs::v1::GetOctoMapResponse> AvsServer::OctoMapOf(const std::stri
   std::lock_guard<std::mutex> lock(robot->mu);
   if (!robot->model) return absl::FailedPreconditionError("no telemetry from this robot mapped yet");
   return robot->model->ExportOctoMap(room_id);
+}
+
+// --- Saved maps (SaveMap, ListMaps, MAP_MODE_KNOWN) ---
+
+absl::StatusOr<avs::v1::SaveMapResponse> AvsServer::SaveMapOf(const avs::v1::SaveMapRequest& request) {
+  if (maps_ == nullptr) return NoMapsDir();
+  std::shared_ptr<RobotModel> robot = FindRobotModel(request.robot_id());
+  if (robot == nullptr) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("no telemetry from robot '", request.robot_id(), "' mapped yet: no map to save"));
+  }
+  avs::v1::SaveMapResponse response;
+  absl::StatusOr<SavedMapFiles> saved =
+      maps_->Save(request.name(), request.overwrite(), [&](const std::string& dir) -> absl::Status {
+        std::lock_guard<std::mutex> lock(robot->mu);
+        if (!robot->model) {
+          return absl::FailedPreconditionError(
+              absl::StrCat("no telemetry from robot '", request.robot_id(), "' mapped yet: no map to save"));
+        }
+        const world_model::WorldModel& model = *robot->model;
+        if (absl::Status s = model.SaveKnownMap(dir); !s.ok()) return s;
+        response.set_places(static_cast<uint32_t>(model.places().places().size()));
+        response.set_rooms(static_cast<uint32_t>(model.places().rooms().size()));
+        response.set_doors(static_cast<uint32_t>(model.places().doors().size()));
+        if (absl::StatusOr<avs::v1::OccupancyGrid> grid = model.ExportOccupancyGrid(); grid.ok()) {
+          response.set_grid_width(grid->width());
+          response.set_grid_height(grid->height());
+          response.set_grid_resolution_m(grid->resolution_m());
+          *response.mutable_header() = grid->header();
+        }
+        if (model.octree() != nullptr) response.set_octomap_leaves(model.octree()->getNumLeafNodes());
+        if (std::optional<mapping::Pose2> pose = model.mapper().LatestX_map_base()) {
+          SetPose(*pose, response.mutable_robot_pose_map());
+        }
+        return absl::OkStatus();
+      });
+  if (!saved.ok()) return saved.status();
+  response.set_name(request.name());
+  response.set_path(saved->path);
+  for (const auto& [name, size] : saved->files) {
+    avs::v1::SavedMapFile* f = response.add_files();
+    f->set_name(name);
+    f->set_size_bytes(size);
+  }
+  response.set_total_bytes(saved->total_bytes);
+  response.set_replaced(saved->replaced);
+  response.mutable_header()->set_frame_id("map");
+  return response;
+}
+
+absl::StatusOr<avs::v1::ListMapsResponse> AvsServer::ListSavedMaps() const {
+  if (maps_ == nullptr) return NoMapsDir();
+  avs::v1::ListMapsResponse response;
+  for (const SavedMapEntry& e : maps_->List()) {
+    avs::v1::SavedMap* m = response.add_maps();
+    m->set_name(e.name);
+    m->set_total_bytes(e.total_bytes);
+    if (!e.manifest.ok()) {
+      m->set_error(std::string(e.manifest.status().message()));
+      continue;
+    }
+    m->mutable_header()->set_frame_id("map");
+    if (e.manifest->saved_stamp_s) *m->mutable_header()->mutable_stamp() = ToTimestamp(*e.manifest->saved_stamp_s);
+    if (e.manifest->X_map_base_at_save) SetPose(*e.manifest->X_map_base_at_save, m->mutable_robot_pose_map());
+  }
+  return response;
+}
+
+absl::Status AvsServer::LoadKnownMapFor(const avs::v1::Search& search, const avs::v1::StartSearchRequest& request) {
+  if (maps_ == nullptr) return NoMapsDir();
+  world_model::KnownMapStart start;
+  start.X_map_base = {{request.start_pose_map().x(), request.start_pose_map().y()}, request.start_pose_map().yaw()};
+  if (request.start_tolerance_m() > 0) start.search_radius_m = request.start_tolerance_m();
+  if (request.start_tolerance_rad() > 0) start.search_yaw_rad = request.start_tolerance_rad();
+  // Loaded and set up outside the robot model's lock: the robot's telemetry keeps flowing.
+  std::optional<world_model::WorldModel> model;
+  absl::Status s = maps_->Read(search.known_map(), [&](const std::string& dir) -> absl::Status {
+    absl::StatusOr<world_model::WorldModel> created = world_model::WorldModel::CreateWithKnownMap(
+        model_options_, knowledge_ ? *knowledge_ : knowledge::Knowledge{}, knowledge_ ? classifiers_ : std::nullopt,
+        dir, start);
+    if (!created.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("saved map '", search.known_map(), "' cannot be loaded: ", created.status().message()));
+    }
+    model.emplace(std::move(*created));
+    return absl::OkStatus();
+  });
+  if (!s.ok()) return s;
+  std::shared_ptr<RobotModel> robot = RobotModelSlot(search.robot_id());
+  std::lock_guard<std::mutex> lock(robot->mu);
+  robot->model.emplace(std::move(*model));
+  std::fprintf(stderr, "avs-server: %s: world model replaced by saved map '%s' at (%.2f, %.2f, %.2f) for %s\n",
+               search.robot_id().c_str(), search.known_map().c_str(), start.X_map_base.p.x, start.X_map_base.p.y,
+               start.X_map_base.yaw_rad, search.search_id().c_str());
+  return absl::OkStatus();
 }
 
 AvsServer::~AvsServer() { Shutdown(); }

@@ -1,6 +1,13 @@
 // The avs-server process assembled: gRPC server with RobotLink, SearchService,
 // grpc.health.v1.Health and server reflection, plus the background ticker that
 // expires timed-out searches. Used by server_main.cc and by in-process tests.
+//
+// One world model per robot, made on its first telemetry and guarded by its own mutex
+// (the telemetry worker, the search's executive through ModelAccess and the map exports
+// all take it). Saved maps (paper §VIII-B "known map") live in config.maps_dir
+// (map_store.h): SaveMap writes a robot's model there; a MAP_MODE_KNOWN StartSearch
+// replaces the robot's model by one started from a saved map (loaded outside the lock,
+// swapped in under it) before the search's executive starts.
 #pragma once
 
 #include <atomic>
@@ -12,6 +19,7 @@
 
 #include "absl/status/status.h"
 #include "grpcpp/server.h"
+#include "offboard/app/map_store.h"
 #include "offboard/app/search_runner.h"
 #include "offboard/app/server_config.h"
 #include "offboard/knowledge/knowledge.h"
@@ -65,9 +73,23 @@ class AvsServer {
                                                                     const std::string& image_name);
   absl::StatusOr<avs::v1::GetOctoMapResponse> OctoMapOf(const std::string& robot_id, int64_t room_id);
 
+  // Saved maps (SaveMap, ListMaps; MAP_MODE_KNOWN), in config_.maps_dir. The robot's model is
+  // locked while its archive is written (its telemetry waits that long).
+  absl::StatusOr<avs::v1::SaveMapResponse> SaveMapOf(const avs::v1::SaveMapRequest& request);
+  absl::StatusOr<avs::v1::ListMapsResponse> ListSavedMaps() const;
+  // A known-map search's start: the robot's world model replaced by one created from the
+  // saved map at the request's start pose (WorldModel::CreateWithKnownMap; loaded outside
+  // the robot model's lock, swapped in under it). Before the executive starts.
+  absl::Status LoadKnownMapFor(const avs::v1::Search& search, const avs::v1::StartSearchRequest& request);
+  // The robot's model slot, made if missing.
+  std::shared_ptr<RobotModel> RobotModelSlot(const std::string& robot_id);
+
   const ServerConfig config_;
   const std::optional<knowledge::Knowledge> knowledge_;
   const std::optional<place_properties::PlaceClassifiers> classifiers_;
+  // The world models' options, for every robot (defaults).
+  const world_model::WorldModelOptions model_options_;
+  std::unique_ptr<MapStore> maps_;  // null without a maps_dir
   std::mutex models_mu_;
   std::map<std::string, std::shared_ptr<RobotModel>> models_;
   service::SessionRegistry sessions_;

@@ -7,5 +7,6 @@ command_ack_timeout_s: 2.0         # SendCommand wait for an ack without a call 
 shutdown_grace_s: 1.0              # in-flight calls get this long on SIGINT/SIGTERM
 knowledge_dir: offboard/knowledge  # default knowledge (commonsense.yaml, learned.yaml), relative to the working directory
 place_classifiers_dir: offboard/place_properties/models  # shape/size/appearance classifiers; "" for none
+# maps_dir: maps                    # SaveMap writes here, known-map searches read here (created if missing); unset: no maps
 # tls: {cert_file: server.crt, key_file: server.key}
 # auth_token_file: token.txt       # SearchService then requires "authorization: Bearer <token>"

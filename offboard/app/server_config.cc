@@ -1,5 +1,8 @@
 #include "offboard/app/server_config.h"
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -21,7 +24,8 @@ absl::Status ParseServerConfig(common::ConfigReader& r, ServerConfig* c) {
       .Optional("command_ack_timeout_s", &c->command_ack_timeout_s, Range{0.01, 60})
       .Optional("shutdown_grace_s", &c->shutdown_grace_s, Range{0, 60})
       .Optional("knowledge_dir", &c->knowledge_dir)
-      .Optional("place_classifiers_dir", &c->place_classifiers_dir);
+      .Optional("place_classifiers_dir", &c->place_classifiers_dir)
+      .Optional("maps_dir", &c->maps_dir);
   r.Section("tls", false, [&](common::ConfigReader& t) {
     t.Required("cert_file", &c->tls.cert_file).Required("key_file", &c->tls.key_file);
   });
@@ -81,6 +85,17 @@ absl::Status FinalizeServerConfig(ServerConfig* c) {
   }
   if (c->heartbeat_timeout_s <= c->heartbeat_period_s) {
     return absl::InvalidArgumentError("heartbeat_timeout_s must be longer than heartbeat_period_s");
+  }
+  if (!c->maps_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(c->maps_dir, ec);
+    if (ec || !std::filesystem::is_directory(c->maps_dir, ec)) {
+      return absl::InvalidArgumentError(absl::StrCat("maps_dir: '", c->maps_dir, "' is not a directory and cannot be made one",
+                                                     ec ? ": " + ec.message() : std::string()));
+    }
+    if (::access(c->maps_dir.c_str(), W_OK | X_OK) != 0) {
+      return absl::InvalidArgumentError(absl::StrCat("maps_dir: '", c->maps_dir, "' is not writable"));
+    }
   }
   return absl::OkStatus();
 }

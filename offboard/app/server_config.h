@@ -41,6 +41,11 @@ struct ServerConfig {
   // Trained place-property classifiers (offboard/place_properties/README.md); empty: rooms
   // are categorised without shape, size and appearance evidence.
   std::string place_classifiers_dir = "offboard/place_properties/models";
+  // Where SearchService.SaveMap writes maps and StartSearch with MAP_MODE_KNOWN reads them
+  // (one known-map archive per map name, offboard/world_model/known_map.h), relative to the
+  // working directory; created if missing. Empty (the default): the server keeps no maps,
+  // and SaveMap, ListMaps and known-map searches are FAILED_PRECONDITION.
+  std::string maps_dir;
 };
 
 // Parses a server config file (every key optional; unknown keys are errors).
@@ -49,7 +54,7 @@ absl::Status ParseServerConfig(common::ConfigReader& reader, ServerConfig* confi
 
 // Cross-field checks after flags are applied: loopback-or-TLS, readable TLS and
 // token files (the token file's contents go to `auth_token`), heartbeat timeout
-// longer than its period. `where` names the source for messages.
+// longer than its period, a maps_dir that is (or can be made) a writable directory.
 absl::Status FinalizeServerConfig(ServerConfig* config);
 
 // True for 127.0.0.0/8, ::1, "localhost" and unix: sockets.

@@ -2,6 +2,10 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 namespace avs::offboard::app {
 namespace {
@@ -57,6 +61,22 @@ TEST(ServerConfigTest, MissingTokenFileIsAnError) {
   ServerConfig config;
   config.auth_token_file = "no/such/token";
   EXPECT_THAT(FinalizeServerConfig(&config).message(), HasSubstr("auth_token_file"));
+}
+
+TEST(ServerConfigTest, MapsDirIsCreatedAndMustBeADirectory) {
+  EXPECT_TRUE(LoadServerConfig("offboard/app/server.yaml")->maps_dir.empty()) << "no maps unless asked for";
+  const std::string root = ::testing::TempDir() + "/server_config_maps_" + std::to_string(getpid());
+  std::filesystem::remove_all(root);
+  auto config = Parse("maps_dir: " + root + "/maps\n");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->maps_dir, root + "/maps");
+  ASSERT_TRUE(FinalizeServerConfig(&*config).ok());
+  EXPECT_TRUE(std::filesystem::is_directory(root + "/maps"));
+  std::ofstream(root + "/file") << "x";
+  config->maps_dir = root + "/file";
+  EXPECT_THAT(FinalizeServerConfig(&*config).message(), HasSubstr("maps_dir: '" + root + "/file' is not a directory"));
+  EXPECT_THAT(Parse("maps_dir: [a]\n").status().message(), HasSubstr("maps_dir"));
+  std::filesystem::remove_all(root);
 }
 
 }  // namespace

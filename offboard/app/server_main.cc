@@ -35,6 +35,10 @@ int Run(int argc, char** argv) {
                   "folder of the trained place classifiers, overrides place_classifiers_dir (\"\": none)");
   flags.AddString("knowledge-dir", &knowledge_dir,
                   "folder with commonsense.yaml and learned.yaml, overrides knowledge_dir (default offboard/knowledge)");
+  std::string maps_dir;
+  flags.AddString("maps-dir", &maps_dir,
+                  "folder of saved maps (SearchService.SaveMap, known-map searches), overrides maps_dir; created if "
+                  "missing (\"\": none; default: none, no maps)");
   int exit_code = 0;
   if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
 
@@ -50,6 +54,7 @@ int Run(int argc, char** argv) {
   if (!listen.empty()) config.listen_address = listen;
   if (!knowledge_dir.empty()) config.knowledge_dir = knowledge_dir;
   if (classifiers_dir != "-") config.place_classifiers_dir = classifiers_dir;
+  if (flags.WasSet("maps-dir")) config.maps_dir = maps_dir;
   if (!token.empty()) config.auth_token = token;
   if (!token_file.empty()) config.auth_token_file = token_file;
   if (!tls_cert.empty()) config.tls.cert_file = tls_cert;
@@ -103,7 +108,7 @@ int Run(int argc, char** argv) {
   std::string host = config.listen_address.substr(0, config.listen_address.rfind(':'));
   std::cout << "avs-server listening on " << host << ":" << server.port()
             << (config.tls.enabled() ? " (TLS)" : "") << (config.auth_token.empty() ? "" : " (token required)")
-            << std::endl;
+            << (config.maps_dir.empty() ? "" : " (maps in " + config.maps_dir + ")") << std::endl;
   if (!port_file.empty()) {
     std::ofstream out(port_file + ".tmp");
     out << server.port() << "\n";

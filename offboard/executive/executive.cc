@@ -103,6 +103,29 @@ const avs::v1::Placeholder* NearestPlaceholder(const WorldSnapshot& snap, const 
   return next;
 }
 
+// Known map: the nearest place (straight-line distance) of a room none of whose places the
+// robot has stood at, skipping `abandoned` rooms; its room in `room_id`.
+const avs::v1::Place* NearestUnvisitedRoomPlace(const WorldSnapshot& snap, const std::set<int64_t>& visited,
+                                                const std::set<int64_t>& abandoned, int64_t* room_id,
+                                                double* distance_m) {
+  const avs::v1::Place* best = nullptr;
+  *distance_m = std::numeric_limits<double>::infinity();
+  for (const avs::v1::Room& r : snap.place_map.rooms()) {
+    const int64_t id = static_cast<int64_t>(r.id());
+    if (abandoned.count(id) > 0) continue;
+    bool seen = false;
+    for (uint64_t p : r.place_ids()) seen = seen || visited.count(static_cast<int64_t>(p)) > 0;
+    if (seen) continue;
+    for (uint64_t pid : r.place_ids()) {
+      const avs::v1::Place* p = FindPlace(snap.place_map, static_cast<int64_t>(pid));
+      if (p == nullptr) continue;
+      const double d = std::hypot(p->pose().x() - snap.robot_x_m, p->pose().y() - snap.robot_y_m);
+      if (d < *distance_m) *distance_m = d, best = p, *room_id = id;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 avs::v1::Plan PlanToProto(const planner::SearchPlan& plan) {
@@ -790,6 +813,7 @@ SearchOutcome SearchExecutive::ExploreLoop(const std::string& name,
                                            const std::function<bool(const WorldSnapshot&)>& here) {
   absl::StatusOr<WorldSnapshot> snap = WaitForMap();
   if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
+  const bool known_map = search_.map_mode() == avs::v1::MAP_MODE_KNOWN;
   int failures = 0;
   for (int step = 0; step < options_.max_decisions; ++step) {
     if (env_->Ended()) return Finish(avs::v1::SEARCH_STATE_CANCELLED, "ended from outside");
@@ -797,14 +821,43 @@ SearchOutcome SearchExecutive::ExploreLoop(const std::string& name,
     snap = env_->Snapshot(false);
     if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
     NoteRobot(*snap);
+    if (known_map) visited_places_.insert(NearestPlace(snap->place_map, snap->robot_x_m, snap->robot_y_m));
     if (here(*snap)) continue;
     if (Found()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
     snap = env_->Snapshot(false);
     if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
-    // Then the nearest placeholder (straight-line distance: no semantics, no travel model).
+    // Then the nearest placeholder (straight-line distance: no semantics, no travel model)
+    // or, on a known map, the nearest room not visited yet, whichever is nearer.
     double best = 0;
     const avs::v1::Placeholder* next = NearestPlaceholder(*snap, ExcludedPlaceholders(snap->place_map), &best);
-    if (next == nullptr) return Finish(avs::v1::SEARCH_STATE_EXHAUSTED, "no placeholder left");
+    if (known_map) {
+      double room_d = 0;
+      int64_t room = -1;
+      const avs::v1::Place* place =
+          NearestUnvisitedRoomPlace(*snap, visited_places_, abandoned_rooms_, &room, &room_d);
+      if (place != nullptr && (next == nullptr || room_d < best)) {
+        const int64_t place_id = static_cast<int64_t>(place->id());
+        EmitNote(absl::StrFormat("%s: going to room %d of the known map, not visited yet (place %d, %.1f m)", name,
+                                 room, place_id, room_d));
+        EmitAction(avs::v1::ACTION_TYPE_MOVE, static_cast<uint64_t>(place_id), 0,
+                   avs::v1::COMMAND_OUTCOME_UNSPECIFIED);
+        const Drive d = DriveTo(place->pose().x(), place->pose().y(), std::nullopt);
+        if (d == Drive::kReached) {
+          visited_places_.insert(place_id);  // no second drive there, whatever room the robot ends up in
+          failures = 0;
+        } else if (d != Drive::kEnded) {
+          abandoned_rooms_.insert(room);
+          if (++failures >= options_.max_consecutive_failures) {
+            return Finish(avs::v1::SEARCH_STATE_FAILED, absl::StrCat(failures, " destinations in a row unreachable"));
+          }
+        }
+        continue;
+      }
+    }
+    if (next == nullptr) {
+      return Finish(avs::v1::SEARCH_STATE_EXHAUSTED, known_map ? "no placeholder and no unvisited room left"
+                                                               : "no placeholder left");
+    }
     NoteExplore(*next);
     const int64_t id = static_cast<int64_t>(next->id());
     EmitNote(absl::StrFormat("%s: exploring the nearest placeholder %d (%.1f m)", name, id, best));

@@ -22,6 +22,12 @@
 //               then the nearest placeholder is explored; until none is left.
 //   FRONTIER    nearest-frontier exploration: drive to the nearest placeholder, look around
 //               there (PROCESSVIEW at four headings), repeat; opportunistic detections count.
+//   With a known map (MAP_MODE_KNOWN: the world model starts from a saved map, which has
+//   rooms and few or no placeholders) the two baselines also go to the rooms of the map
+//   the robot has not stood in yet — the nearest of those rooms' places or the nearest
+//   placeholder, whichever is nearer — so the uninformed search goes on "until there are
+//   no rooms left that have not been searched" (§VIII-A) and the frontier search looks
+//   around in every room.
 //
 // Every command goes through the SearchEnvironment (the server implements it over the robot's
 // session and world model); the executive owns no threads and no sockets. Run() blocks until
@@ -35,6 +41,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -208,6 +215,11 @@ class SearchExecutive {
   std::map<int64_t, RoomRecord> rooms_;
   std::map<int64_t, RoomViews> room_views_;
   std::vector<int64_t> abandoned_placeholders_;
+  // Known map: places the robot stood at (the nearest place at each step of the baselines'
+  // loop, and the place driven to); a room with none of them is still to be visited. Rooms
+  // whose place could not be reached are left out.
+  std::set<int64_t> visited_places_;
+  std::set<int64_t> abandoned_rooms_;
   // Where EXPLOREs went (placeholder approach points) and how often (explore_location_m).
   struct ExploreSite {
     double x = 0, y = 0;

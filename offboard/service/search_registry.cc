@@ -42,6 +42,10 @@ absl::StatusOr<avs::v1::Search> SearchRegistry::Start(const avs::v1::StartSearch
   s.set_map_mode(request.map_mode() == avs::v1::MAP_MODE_UNSPECIFIED ? avs::v1::MAP_MODE_UNKNOWN
                                                                      : request.map_mode());
   s.set_timeout_s(request.timeout_s());
+  if (s.map_mode() == avs::v1::MAP_MODE_KNOWN) {
+    s.set_known_map(request.known_map());
+    *s.mutable_start_pose_map() = request.start_pose_map();
+  }
   *s.mutable_start_time() = now;
   s.set_state(avs::v1::SEARCH_STATE_RUNNING);
   avs::v1::SearchEvent started;

@@ -1,6 +1,7 @@
 #include "offboard/service/search_service.h"
 
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
@@ -35,11 +36,57 @@ bool ValidImageName(const std::string& name) {
   return true;
 }
 
+// StartSearch's known-map fields: required and well-formed with MAP_MODE_KNOWN, absent otherwise.
+grpc::Status CheckKnownMapFields(const avs::v1::StartSearchRequest& r) {
+  if (r.map_mode() != avs::v1::MAP_MODE_KNOWN) {
+    if (!r.known_map().empty() || r.has_start_pose_map() || r.start_tolerance_m() != 0 ||
+        r.start_tolerance_rad() != 0) {
+      return Invalid("known_map, start_pose_map and start_tolerance_m/_rad are for map_mode MAP_MODE_KNOWN only");
+    }
+    return grpc::Status::OK;
+  }
+  if (r.known_map().empty()) {
+    return Invalid("map_mode MAP_MODE_KNOWN needs known_map: the name of a map saved with SaveMap");
+  }
+  if (!IsValidMapName(r.known_map())) return Invalid(MapNameRule("known_map"));
+  if (!r.has_start_pose_map()) {
+    return Invalid("map_mode MAP_MODE_KNOWN needs start_pose_map: the robot's pose (x, y metres, yaw radians) in the "
+                   "saved map's frame, as a ROS initial pose");
+  }
+  const avs::v1::Pose2D& p = r.start_pose_map();
+  if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.yaw())) {
+    return Invalid("start_pose_map must be finite (x, y metres, yaw radians)");
+  }
+  if (!std::isfinite(r.start_tolerance_m()) || r.start_tolerance_m() < 0 || r.start_tolerance_m() > 5) {
+    return Invalid("start_tolerance_m must be in [0, 5] metres (0: the server's default)");
+  }
+  if (!std::isfinite(r.start_tolerance_rad()) || r.start_tolerance_rad() < 0 || r.start_tolerance_rad() > M_PI) {
+    return Invalid("start_tolerance_rad must be in [0, pi] radians (0: the server's default)");
+  }
+  return grpc::Status::OK;
+}
+
 #define AVS_CHECK_AUTH(context)                                                    \
   if (grpc::Status auth = CheckBearerToken(*(context), options_.token); !auth.ok()) \
   return auth
 
 }  // namespace
+
+bool IsValidMapName(const std::string& name) {
+  if (name.empty() || name.size() > 128 || name[0] == '.') return false;
+  for (char c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+          c == '-')) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string MapNameRule(const std::string& field) {
+  return absl::StrCat(field, " must be a map name of 1-128 characters of [A-Za-z0-9_.-] not starting with '.' (no "
+                             "directories), e.g. floor3_2024-05-01");
+}
 
 grpc::Status ToGrpc(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
@@ -62,6 +109,7 @@ grpc::Status SearchServiceImpl::StartSearch(grpc::ServerContext* context, const 
   if (!avs::v1::SearchMethod_IsValid(request->method()) || !avs::v1::MapMode_IsValid(request->map_mode())) {
     return Invalid("unknown method or map_mode");
   }
+  if (grpc::Status known = CheckKnownMapFields(*request); !known.ok()) return known;
   if (!sessions_->IsConnected(request->robot_id())) {
     return grpc::Status(grpc::StatusCode::NOT_FOUND,
                         absl::StrCat("robot '", request->robot_id(), "' is not connected"));
@@ -70,7 +118,7 @@ grpc::Status SearchServiceImpl::StartSearch(grpc::ServerContext* context, const 
   if (!search.ok()) return ToGrpc(search.status());
   sessions_->SetActiveSearch(request->robot_id(), search->search_id());
   if (starter_) {
-    absl::Status started = starter_(*search);
+    absl::Status started = starter_(*search, *request);
     if (!started.ok()) {
       (void)searches_->Finish(search->search_id(), avs::v1::SEARCH_STATE_FAILED, NowTimestamp());
       sessions_->SetActiveSearch(request->robot_id(), "");
@@ -211,6 +259,28 @@ grpc::Status SearchServiceImpl::GetOctoMap(grpc::ServerContext* context, const a
       octomaps_(request->robot_id(), static_cast<int64_t>(request->room_id()));
   if (!map.ok()) return ToGrpc(map.status());
   *response = std::move(*map);
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::SaveMap(grpc::ServerContext* context, const avs::v1::SaveMapRequest* request,
+                                        avs::v1::SaveMapResponse* response) {
+  AVS_CHECK_AUTH(context);
+  if (!IsValidMapName(request->name())) return Invalid(MapNameRule("name"));
+  if (grpc::Status known = CheckKnownRobot(request->robot_id()); !known.ok()) return known;
+  if (!map_saver_) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "this server keeps no maps");
+  absl::StatusOr<avs::v1::SaveMapResponse> saved = map_saver_(*request);
+  if (!saved.ok()) return ToGrpc(saved.status());
+  *response = std::move(*saved);
+  return grpc::Status::OK;
+}
+
+grpc::Status SearchServiceImpl::ListMaps(grpc::ServerContext* context, const avs::v1::ListMapsRequest*,
+                                         avs::v1::ListMapsResponse* response) {
+  AVS_CHECK_AUTH(context);
+  if (!map_lister_) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "this server keeps no maps");
+  absl::StatusOr<avs::v1::ListMapsResponse> maps = map_lister_();
+  if (!maps.ok()) return ToGrpc(maps.status());
+  *response = std::move(*maps);
   return grpc::Status::OK;
 }
 

@@ -32,8 +32,21 @@ using OctoMapProvider =
     std::function<absl::StatusOr<avs::v1::GetOctoMapResponse>(const std::string& robot_id, int64_t room_id)>;
 
 // Starts the search's executive once the search exists (RUNNING); an error ends the
-// search as FAILED and is the StartSearch call's status.
-using SearchStarter = std::function<absl::Status(const avs::v1::Search& search)>;
+// search as FAILED and is the StartSearch call's status. `request` is the validated
+// StartSearch request (for MAP_MODE_KNOWN: its map, start pose and tolerances).
+using SearchStarter =
+    std::function<absl::Status(const avs::v1::Search& search, const avs::v1::StartSearchRequest& request)>;
+// Saved maps (SaveMap, ListMaps), called with a validated request for a known robot; their
+// errors become the call's status (search.proto lists them).
+using MapSaver = std::function<absl::StatusOr<avs::v1::SaveMapResponse>(const avs::v1::SaveMapRequest& request)>;
+using MapLister = std::function<absl::StatusOr<avs::v1::ListMapsResponse>()>;
+
+// A saved map's name (SaveMapRequest.name, StartSearchRequest.known_map): 1-128 characters
+// of [A-Za-z0-9_.-], not starting with '.' — a plain directory name (no '/', no "..",
+// nothing hidden).
+bool IsValidMapName(const std::string& name);
+// The rule above, for messages about the field `field`.
+std::string MapNameRule(const std::string& field);
 
 class SearchServiceImpl final : public avs::v1::SearchService::Service {
  public:
@@ -43,6 +56,8 @@ class SearchServiceImpl final : public avs::v1::SearchService::Service {
   void SetOccupancyGridProvider(OccupancyGridProvider provider) { occupancy_grids_ = std::move(provider); }
   void SetOctoMapProvider(OctoMapProvider provider) { octomaps_ = std::move(provider); }
   void SetSearchStarter(SearchStarter starter) { starter_ = std::move(starter); }
+  void SetMapSaver(MapSaver saver) { map_saver_ = std::move(saver); }
+  void SetMapLister(MapLister lister) { map_lister_ = std::move(lister); }
 
   grpc::Status StartSearch(grpc::ServerContext* context, const avs::v1::StartSearchRequest* request,
                            avs::v1::StartSearchResponse* response) override;
@@ -62,6 +77,10 @@ class SearchServiceImpl final : public avs::v1::SearchService::Service {
                                 avs::v1::GetOccupancyGridResponse* response) override;
   grpc::Status GetOctoMap(grpc::ServerContext* context, const avs::v1::GetOctoMapRequest* request,
                           avs::v1::GetOctoMapResponse* response) override;
+  grpc::Status SaveMap(grpc::ServerContext* context, const avs::v1::SaveMapRequest* request,
+                       avs::v1::SaveMapResponse* response) override;
+  grpc::Status ListMaps(grpc::ServerContext* context, const avs::v1::ListMapsRequest* request,
+                        avs::v1::ListMapsResponse* response) override;
 
  private:
   // INVALID_ARGUMENT for an empty id, NOT_FOUND for a robot without a session.
@@ -74,6 +93,8 @@ class SearchServiceImpl final : public avs::v1::SearchService::Service {
   OccupancyGridProvider occupancy_grids_;
   OctoMapProvider octomaps_;
   SearchStarter starter_;
+  MapSaver map_saver_;
+  MapLister map_lister_;
 };
 
 // absl::Status -> grpc::Status with the same code and message.

@@ -4,7 +4,8 @@
 //   avsctl robots list
 //   avsctl robots stop ROBOT
 //   avsctl robots goto ROBOT X Y [X Y ...] [--speed MPS]   (a path through map-frame points)
-//   avsctl search start --robot ROBOT --target LABEL [--method M] [--map unknown|known] [--timeout S]
+//   avsctl search start --robot ROBOT --target LABEL [--method M] [--timeout S]
+//                       [--map-mode known --map NAME --start-pose X,Y,YAW [--start-tolerance M,RAD]]
 //   avsctl search watch SEARCH_ID [--from N]
 //   avsctl search get SEARCH_ID
 //   avsctl search cancel SEARCH_ID
@@ -12,6 +13,8 @@
 //   avsctl map svg FILE --robot ROBOT
 //   avsctl map grid OUT_PREFIX --robot ROBOT           (OUT_PREFIX.pgm + OUT_PREFIX.yaml, map_server format)
 //   avsctl map octomap FILE.bt --robot ROBOT [--room N] (a room's OctoMap, or the whole map without --room)
+//   avsctl map save ROBOT NAME [--overwrite]           (the robot's map, for known-map searches; server --maps-dir)
+//   avsctl map list                                    (the server's saved maps)
 //
 // Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.
 #include <algorithm>
@@ -25,12 +28,14 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "avs/v1/search.grpc.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
+#include "offboard/service/search_service.h"
 #include "offboard/world_model/place_map_svg.h"
 #include "onboard/common/flags.h"
 
@@ -43,7 +48,8 @@ struct Options {
   std::string token, token_file, tls_ca;
   double timeout_s = 5;
   bool json = false;
-  std::string robot, target, method = "informed", map = "unknown";
+  std::string robot, target, method = "informed", map_mode, map, start_pose, start_tolerance;
+  bool overwrite = false;
   double search_timeout_s = 0;
   int64_t from = 1;
   double speed_mps = 0.4;
@@ -145,6 +151,21 @@ grpc::Status GetPlaceMap(avs::v1::SearchService::Stub* search, const Options& o,
 }
 
 // Writes `bytes` to `path`; on failure says so on stderr and returns false.
+// "A,B[,C]" as `n` finite numbers; false if it is not that.
+bool ParseNumbers(const std::string& text, size_t n, std::vector<double>* out) {
+  out->clear();
+  for (absl::string_view part : absl::StrSplit(text, ',')) {
+    double v = 0;
+    if (!absl::SimpleAtod(part, &v) || !std::isfinite(v)) return false;
+    out->push_back(v);
+  }
+  return out->size() == n;
+}
+
+std::string Seconds(const google::protobuf::Timestamp& t) {
+  return t.seconds() == 0 && t.nanos() == 0 ? "-" : absl::StrFormat("%.3f", t.seconds() + 1e-9 * t.nanos());
+}
+
 bool WriteFile(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -164,7 +185,10 @@ int Run(int argc, char** argv) {
                                 "  robots list                 connected robots\n"
                                 "  robots stop ROBOT           send Stop to a robot\n"
                                 "  robots goto ROBOT X Y [X Y ...]  drive through map-frame points (m) [--speed MPS]\n"
-                                "  search start --robot R --target LABEL [--method M] [--map unknown|known] [--timeout S]\n"
+                                "  search start --robot R --target LABEL [--method M] [--timeout S]\n"
+                                "               [--map-mode known --map NAME --start-pose X,Y,YAW [--start-tolerance M,RAD]]\n"
+                                "                              known map: start from a saved map; the robot stands at X,Y,YAW\n"
+                                "                              (m, m, rad) in that map's frame (as ROS's initial pose)\n"
                                 "  search watch SEARCH_ID [--from N]\n"
                                 "  search get SEARCH_ID\n"
                                 "  search cancel SEARCH_ID\n"
@@ -173,6 +197,8 @@ int Run(int argc, char** argv) {
                                 "                              grid, with the robot's path (Fig. 11)\n"
                                 "  map grid OUT_PREFIX --robot R   occupancy grid as OUT_PREFIX.pgm + OUT_PREFIX.yaml (map_server)\n"
                                 "  map octomap FILE.bt --robot R [--room N]  a room's OctoMap (default: the whole map) as .bt\n"
+                                "  map save ROBOT NAME [--overwrite]  save the robot's map on the server (its --maps-dir) as NAME\n"
+                                "  map list                    the server's saved maps\n"
                                 "Exit codes: 0 ok, 2 bad usage, 3 server unreachable, 4 request rejected.");
   flags.AddString("server", &o.server, "server address host:port");
   flags.AddString("token", &o.token, "bearer token for SearchService");
@@ -183,7 +209,13 @@ int Run(int argc, char** argv) {
   flags.AddString("robot", &o.robot, "robot id (search start, map get)");
   flags.AddString("target", &o.target, "object label to search for (search start)");
   flags.AddString("method", &o.method, "informed | uninformed | frontier (search start)");
-  flags.AddString("map", &o.map, "unknown | known (search start)");
+  flags.AddString("map-mode", &o.map_mode, "unknown | known (search start; default: known with --map, else unknown)");
+  flags.AddString("map", &o.map, "name of a saved map (search start --map-mode known)");
+  flags.AddString("start-pose", &o.start_pose, "X,Y,YAW: the robot's pose in the saved map's frame, m and rad (search "
+                                               "start --map-mode known)");
+  flags.AddString("start-tolerance", &o.start_tolerance,
+                  "M,RAD: how far --start-pose may be off (default: the server's, 1 m and 0.5 rad)");
+  flags.AddBool("overwrite", &o.overwrite, "replace a saved map of the same name (map save)");
   flags.AddDouble("timeout", &o.search_timeout_s, "search time limit, seconds, 0 = none (search start)");
   flags.AddDouble("speed", &o.speed_mps, "top speed, m/s (robots goto)");
   flags.AddInt("from", &o.from, "first event sequence number (search watch)");
@@ -301,9 +333,45 @@ int Run(int argc, char** argv) {
     else if (o.method == "uninformed") request.set_method(avs::v1::SEARCH_METHOD_UNINFORMED);
     else if (o.method == "frontier") request.set_method(avs::v1::SEARCH_METHOD_FRONTIER);
     else return usage("--method must be informed, uninformed or frontier");
-    if (o.map == "unknown") request.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
-    else if (o.map == "known") request.set_map_mode(avs::v1::MAP_MODE_KNOWN);
-    else return usage("--map must be unknown or known");
+    if (o.map_mode.empty() && (o.map == "known" || o.map == "unknown")) {
+      return usage("--map names a saved map; the map mode is --map-mode " + o.map);
+    }
+    const std::string mode = !o.map_mode.empty() ? o.map_mode : o.map.empty() ? "unknown" : "known";
+    if (mode == "unknown") {
+      if (!o.map.empty() || !o.start_pose.empty() || !o.start_tolerance.empty()) {
+        return usage("--map, --start-pose and --start-tolerance are for --map-mode known");
+      }
+      request.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
+    } else if (mode == "known") {
+      request.set_map_mode(avs::v1::MAP_MODE_KNOWN);
+      if (o.map.empty()) return usage("--map-mode known needs --map NAME (a map saved with 'avsctl map save')");
+      if (!avs::offboard::service::IsValidMapName(o.map)) {
+        return usage(avs::offboard::service::MapNameRule("--map"));
+      }
+      if (o.start_pose.empty()) {
+        return usage("--map-mode known needs --start-pose X,Y,YAW: where the robot stands in the saved map's frame "
+                     "(metres, metres, radians)");
+      }
+      std::vector<double> v;
+      if (!ParseNumbers(o.start_pose, 3, &v)) {
+        return usage("--start-pose must be X,Y,YAW: three finite numbers (metres, metres, radians), got '" +
+                     o.start_pose + "'");
+      }
+      request.set_known_map(o.map);
+      request.mutable_start_pose_map()->set_x(v[0]);
+      request.mutable_start_pose_map()->set_y(v[1]);
+      request.mutable_start_pose_map()->set_yaw(v[2]);
+      if (!o.start_tolerance.empty()) {
+        if (!ParseNumbers(o.start_tolerance, 2, &v) || v[0] <= 0 || v[0] > 5 || v[1] <= 0 || v[1] > M_PI) {
+          return usage("--start-tolerance must be M,RAD with 0 < M <= 5 metres and 0 < RAD <= pi radians, got '" +
+                       o.start_tolerance + "'");
+        }
+        request.set_start_tolerance_m(v[0]);
+        request.set_start_tolerance_rad(v[1]);
+      }
+    } else {
+      return usage("--map-mode must be unknown or known");
+    }
     if (o.search_timeout_s < 0) return usage("--timeout must be >= 0");
     request.set_timeout_s(o.search_timeout_s);
     grpc::ClientContext context;
@@ -445,6 +513,60 @@ int Run(int argc, char** argv) {
     std::cout << absl::StrFormat("wrote %s (%s, %.2f m cells: %d occupied, %d free)\n", args[2],
                                  o.room == 0 ? std::string("whole map") : absl::StrCat("room ", o.room),
                                  response.resolution_m(), response.occupied_cells(), response.free_cells());
+    return kOk;
+  }
+  if (command == "map" && sub == "save" && args.size() == 4) {
+    avs::v1::SaveMapRequest request;
+    request.set_robot_id(args[2]);
+    request.set_name(args[3]);
+    request.set_overwrite(o.overwrite);
+    if (!avs::offboard::service::IsValidMapName(request.name())) {
+      return usage(avs::offboard::service::MapNameRule("NAME"));
+    }
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::SaveMapResponse response;
+    grpc::Status status = search->SaveMap(&context, request, &response);
+    if (!status.ok()) return StatusExit(status, "map save");
+    if (o.json) {
+      std::cout << Json(response) << "\n";
+      return kOk;
+    }
+    std::cout << absl::StrFormat(
+        "%s map '%s' in %s: %d places, %d rooms, %d doors, grid %d x %d cells of %.3f m, %d OctoMap leaves, %d bytes\n",
+        response.replaced() ? "replaced" : "saved", response.name(), response.path(), response.places(),
+        response.rooms(), response.doors(), response.grid_width(), response.grid_height(),
+        response.grid_resolution_m(), response.octomap_leaves(), response.total_bytes());
+    for (const auto& f : response.files()) std::cout << absl::StrFormat("  %-16s %10d bytes\n", f.name(), f.size_bytes());
+    if (response.has_robot_pose_map()) {
+      const avs::v1::Pose2D& p = response.robot_pose_map();
+      std::cout << absl::StrFormat("robot at (%.2f, %.2f, %.2f) in the map; to start there: --map %s --start-pose "
+                                   "%.3f,%.3f,%.3f\n",
+                                   p.x(), p.y(), p.yaw(), response.name(), p.x(), p.y(), p.yaw());
+    }
+    return kOk;
+  }
+  if (command == "map" && sub == "list" && args.size() == 2) {
+    grpc::ClientContext context;
+    PrepareContext(&context, o, false);
+    avs::v1::ListMapsResponse response;
+    grpc::Status status = search->ListMaps(&context, avs::v1::ListMapsRequest(), &response);
+    if (!status.ok()) return StatusExit(status, "map list");
+    if (o.json) {
+      std::cout << Json(response) << "\n";
+      return kOk;
+    }
+    if (response.maps().empty()) std::cout << "(no saved maps)\n";
+    for (const auto& m : response.maps()) {
+      std::cout << absl::StrFormat("%s  %d bytes  saved at robot time %s", m.name(), m.total_bytes(),
+                                   Seconds(m.header().stamp()));
+      if (m.has_robot_pose_map()) {
+        std::cout << absl::StrFormat("  robot at (%.2f, %.2f, %.2f)", m.robot_pose_map().x(), m.robot_pose_map().y(),
+                                     m.robot_pose_map().yaw());
+      }
+      if (!m.error().empty()) std::cout << "  UNREADABLE: " << m.error();
+      std::cout << "\n";
+    }
     return kOk;
   }
   return usage("unknown command '" + command + (sub.empty() ? "" : " " + sub) + "' or wrong arguments");

@@ -3,11 +3,11 @@
 # or the oracle on ground truth) and batches of them; the binary plans and runs
 # experiments and writes JSON lines, a summary and figures (SVG and PNG).
 avs_cc_library(NAME bench_search
-  SRCS bench_robot.cc sim_environment.cc oracle.cc trial.cc experiment.cc summary.cc json.cc figures.cc
-  HDRS bench_robot.h sim_environment.h oracle.h trial.h experiment.h summary.h json.h profile.h figures.h
+  SRCS bench_robot.cc sim_environment.cc oracle.cc trial.cc experiment.cc summary.cc json.cc figures.cc known_maps.cc
+  HDRS bench_robot.h sim_environment.h oracle.h trial.h experiment.h summary.h json.h profile.h figures.h known_maps.h
   DEPS avs::bench_plot avs::executive avs::place_properties avs::world_model avs::world_model_sim_telemetry avs::sim_hardware avs::camera_rig avs::perception_pipeline
        avs::robot_config avs::control avs::perception avs::spsc_queue avs::sim_world avs::sim_render
-       avs::sim_engine avs::knowledge avs::mapping avs::views avs::proto_checks avs::status avs::protos
+       avs::sim_engine avs::knowledge avs::mapping avs::views avs::config avs::proto_checks avs::status avs::protos
        absl::strings absl::str_format absl::status absl::statusor octomap octomath Threads::Threads ${OpenCV_LIBS})
 
 avs_cc_binary(NAME avs-bench SRCS bench_main.cc DEPS avs::bench_search avs::flags_parser avs::sim_world absl::strings)
@@ -26,6 +26,10 @@ endif()
 # FOUND, within 0.5 m of where it is; the oracle on the same episode no longer.
 avs_cc_test(NAME bench_search_trial_test SRCS trial_test.cc DEPS avs::bench_search
   LABELS integration TIMEOUT 300)
+# Known maps: the mapping run of three_rooms (frontier exploration, ~40 s), reuse and
+# refusal of its archive, and a known-map trial of the quick episode against the unknown one.
+avs_cc_test(NAME bench_search_known_maps_test SRCS known_maps_test.cc DEPS avs::bench_search avs::sim_world
+  LABELS integration TIMEOUT 600)
 # The paper's qualitative runs (§VIII-C, Fig. 11 d, e, f), in-process on simulated time.
 avs_cc_test(NAME bench_search_fig11_test SRCS fig11_test.cc DEPS avs::bench_search avs::sim_world absl::strings
   absl::str_format LABELS integration TIMEOUT 900)

@@ -23,6 +23,7 @@
 #include "tools/bench/search/experiment.h"
 #include "tools/bench/search/figures.h"
 #include "tools/bench/search/json.h"
+#include "tools/bench/search/known_maps.h"
 #include "tools/bench/search/profile.h"
 #include "tools/bench/search/summary.h"
 #include "tools/sim/world/world_file.h"
@@ -37,6 +38,7 @@ struct Preset {
   std::string methods, worlds, targets;
   int64_t starts = 1, placements = 1;
   double time_limit_s = 1800;
+  std::string map_modes = "unknown";
 };
 
 const std::map<std::string, Preset>& Presets() {
@@ -45,8 +47,10 @@ const std::map<std::string, Preset>& Presets() {
       // cereal-box episode each.
       {"quick", {"informed,uninformed,frontier,oracle", "three_rooms", "cereal_box", 1, 1, 900}},
       // The paper's protocol (§VIII-B): cas_floor from the corridor's west end,
-      // 12 placements of each of the three targets = 36 trials per method.
-      {"paper", {"informed,uninformed,frontier,oracle", "cas_floor", "cereal_box,stapler,mug", 1, 12, 3600}},
+      // 12 placements of each of the three targets = 36 trials per method and map
+      // mode, with an unknown and with a known map (Fig. 9's two cases).
+      {"paper",
+       {"informed,uninformed,frontier,oracle", "cas_floor", "cereal_box,stapler,mug", 1, 12, 3600, "unknown,known"}},
   };
   return presets;
 }
@@ -65,6 +69,36 @@ int Usage(const std::string& message) {
 }
 
 std::string Now(double t_s) { return absl::StrFormat("%7.1f s", t_s); }
+
+// Prints a trial's decisions, actions, detections and place-map changes to stderr (--verbose).
+SimSearchEnvironment::Observer VerboseObserver(std::mutex* log_mu, const std::string& tag) {
+  auto last_counts = std::make_shared<std::string>();
+  return [log_mu, tag, last_counts](double t_s, const sim::Pose2& X, const avs::v1::SearchEvent& e) {
+    std::string text;
+    if (e.has_decision()) text = "decision: " + e.decision().trigger();
+    if (e.has_action()) {
+      text = absl::StrFormat("action %s subject %d command %d outcome %s",
+                             avs::v1::ActionType_Name(e.action().action()), e.action().subject_id(),
+                             e.action().command_id(), avs::v1::CommandOutcome_Name(e.action().outcome()));
+    }
+    if (e.has_detection()) {
+      text = absl::StrFormat("detection %s (%.2f) at (%.2f, %.2f, %.2f) %s", e.detection().label(),
+                             e.detection().confidence(), e.detection().position().x(), e.detection().position().y(),
+                             e.detection().position().z(), e.detection().header().frame_id());
+    }
+    if (e.has_beliefs()) {  // when the map's shape changed
+      const std::string counts =
+          absl::StrFormat("%d places, %d placeholders, %d doors, %d rooms", e.beliefs().places_size(),
+                          e.beliefs().placeholders_size(), e.beliefs().doors_size(), e.beliefs().rooms_size());
+      if (counts != *last_counts) text = "place map: " + counts;
+      *last_counts = counts;
+    }
+    if (text.empty()) return;
+    std::lock_guard<std::mutex> lock(*log_mu);
+    std::cerr << tag << " " << Now(t_s) << absl::StrFormat(" (%.2f, %.2f, %4.0f°) ", X.p.x, X.p.y, X.yaw_rad * 180 / M_PI)
+              << text << "\n";
+  };
+}
 
 // bars.{svg,png} from the summary; per world, the first episode's trajectories
 // (trajectories.{svg,png}, or trajectories_WORLD.{svg,png} with several worlds).
@@ -86,10 +120,17 @@ bool WriteFigures(const std::vector<TrialResult>& results, const std::vector<Gro
   report(WriteSummaryBars(groups, absl::StrCat("avs-bench ", preset, ": ", worlds), out_dir + "/bars"),
          out_dir + "/bars");
   for (const WorldEntry& w : spec.worlds) {
-    const auto first = std::find_if(results.begin(), results.end(), [&](const TrialResult& r) { return r.spec.world == w.name; });
-    if (first == results.end()) continue;
-    const std::string stem = out_dir + (spec.worlds.size() == 1 ? "/trajectories" : "/trajectories_" + w.name);
-    report(WriteEpisodeTrajectories(results, static_cast<size_t>(first - results.begin()), stem), stem);
+    for (MapMode mode : spec.map_modes) {
+      const auto first = std::find_if(results.begin(), results.end(), [&](const TrialResult& r) {
+        return r.spec.world == w.name && r.spec.map_mode == mode;
+      });
+      if (first == results.end()) continue;
+      // The first map mode's figure keeps the plain name; the known map's is *_known.
+      const std::string suffix = mode == spec.map_modes.front() ? "" : std::string("_") + MapModeName(mode);
+      const std::string stem =
+          out_dir + (spec.worlds.size() == 1 ? "/trajectories" : "/trajectories_" + w.name) + suffix;
+      report(WriteEpisodeTrajectories(results, static_cast<size_t>(first - results.begin()), stem), stem);
+    }
   }
   if (!written.empty()) {
     std::cerr << "avs-bench: figures ";
@@ -100,8 +141,9 @@ bool WriteFigures(const std::vector<TrialResult>& results, const std::vector<Gro
 }
 
 int Run(int argc, char** argv) {
-  std::string preset_name = "quick", methods, worlds, targets, map_modes = "unknown";
-  std::string out_dir = "build/bench/search", json_path, summary_json_path, summary_md_path;
+  std::string preset_name = "quick", methods, worlds, targets, map_modes;
+  std::string out_dir = "build/bench/search", json_path, summary_json_path, summary_md_path, maps_dir;
+  double mapping_time_limit_s = MappingRunOptions{}.time_limit_s;
   std::string robot_config = "firmware_config/robot.yaml";
   std::string commonsense = offboard::knowledge::kDefaultCommonsensePath;
   std::string learned = offboard::knowledge::kDefaultLearnedPath;
@@ -132,7 +174,12 @@ int Run(int argc, char** argv) {
   flags.AddString("targets", &targets, "comma-separated target labels: cereal_box, stapler, mug");
   flags.AddInt("starts", &starts, "start poses per world (the first is the world's robot.start)");
   flags.AddInt("placements", &placements, "target placements per world, target and start pose");
-  flags.AddString("map-modes", &map_modes, "comma-separated map modes; only 'unknown' exists today");
+  flags.AddString("map-modes", &map_modes,
+                  "comma-separated: unknown (the robot explores), known (it starts from the map of an earlier run "
+                  "of the world: one mapping run per world builds it into --maps-dir, or reuses it)");
+  flags.AddString("maps-dir", &maps_dir, "where the known maps are kept, one folder per world (default OUT/maps)");
+  flags.AddDouble("mapping-time-limit-s", &mapping_time_limit_s,
+                  "simulated time limit of a known map's mapping run (frontier exploration)");
   flags.AddInt("seed", &seed, "base seed of placements, start poses and simulator noise");
   flags.AddDouble("time-limit-s", &time_limit_s, "per-trial limit in simulated seconds");
   flags.AddInt("jobs", &jobs, "trials run in parallel (default: number of cores)");
@@ -165,6 +212,10 @@ int Run(int argc, char** argv) {
   if (!flags.WasSet("starts")) starts = preset.starts;
   if (!flags.WasSet("placements")) placements = preset.placements;
   if (!flags.WasSet("time-limit-s")) time_limit_s = preset.time_limit_s;
+  if (!flags.WasSet("map-modes")) map_modes = preset.map_modes;
+  if (!(mapping_time_limit_s > 0) || !std::isfinite(mapping_time_limit_s)) {
+    return Usage("--mapping-time-limit-s: must be > 0");
+  }
   if (jobs < 1) return Usage("--jobs: must be >= 1");
   if (starts < 1 || starts > 10000) return Usage("--starts: must be in [1, 10000]");
   if (placements < 1 || placements > 10000) return Usage("--placements: must be in [1, 10000]");
@@ -190,12 +241,12 @@ int Run(int argc, char** argv) {
   }
   spec.map_modes.clear();
   for (const std::string& m : SplitList(map_modes)) {
-    if (m == "known") {
-      return Usage("--map-modes: 'known' is not available yet: there is no saved-map mode (the server cannot load a "
-                   "map before a search); use --map-modes unknown");
+    if (m != "unknown" && m != "known") return Usage("--map-modes: unknown map mode '" + m + "' (unknown, known)");
+    const MapMode mode = m == "known" ? MapMode::kKnown : MapMode::kUnknown;
+    if (std::find(spec.map_modes.begin(), spec.map_modes.end(), mode) != spec.map_modes.end()) {
+      return Usage("--map-modes: '" + m + "' is given twice");
     }
-    if (m != "unknown") return Usage("--map-modes: unknown map mode '" + m + "' (unknown)");
-    spec.map_modes.push_back(MapMode::kUnknown);
+    spec.map_modes.push_back(mode);
   }
   for (const std::string& t : SplitList(targets)) {
     const std::optional<sim::ObjectLabel> label = sim::ParseObjectLabel(t);
@@ -219,8 +270,9 @@ int Run(int argc, char** argv) {
   if (dry_run) {
     for (size_t i = 0; i < trials->size(); ++i) {
       const TrialSpec& t = (*trials)[i];
-      std::cout << absl::StrFormat("%4d %-10s %-12s %-10s start %d (%.2f, %.2f, %.2f) placement %d on %s seed %d\n",
-                                   static_cast<int>(i), MethodName(t.method), t.world, t.target, t.start_index,
+      std::cout << absl::StrFormat("%4d %-10s %-7s %-12s %-10s start %d (%.2f, %.2f, %.2f) placement %d on %s seed %d\n",
+                                   static_cast<int>(i), MethodName(t.method), MapModeName(t.map_mode), t.world,
+                                   t.target, t.start_index,
                                    t.start.p.x, t.start.p.y, t.start.yaw_rad, t.placement_index,
                                    t.placement.on.value_or("(free)"), t.seed);
     }
@@ -252,43 +304,44 @@ int Run(int argc, char** argv) {
 
   // One trial per thread, single-threaded inside: its CPU time is its own.
   cv::setNumThreads(1);
+  std::mutex log_mu;
+  // Known maps: one mapping run per world with known-map trials (or its archive reused).
+  if (maps_dir.empty()) maps_dir = out_dir + "/maps";
+  MappingRunOptions mapping;
+  mapping.seed = static_cast<uint64_t>(seed);
+  mapping.time_limit_s = mapping_time_limit_s;
+  if (verbose) {
+    mapping.observer_for = [&](const std::string& world) { return VerboseObserver(&log_mu, "[map " + world + "]"); };
+  }
+  if (std::find(spec.map_modes.begin(), spec.map_modes.end(), MapMode::kKnown) != spec.map_modes.end()) {
+    std::cerr << "avs-bench: known maps in " << maps_dir
+              << ": reused if valid, else one mapping run per world (frontier exploration)\n";
+  }
+  const double mapping_wall0 = WallNowS();
+  absl::StatusOr<std::vector<KnownMapInfo>> known_maps = PrepareKnownMaps(
+      &*trials, spec.worlds, maps_dir, *resources, mapping, static_cast<int>(jobs), [](const KnownMapInfo& m) {
+        std::cerr << absl::StrFormat(
+            "avs-bench: known map of %s %s %s: mapping run %s, %.1f m, %.1f min simulated, %d places, %d rooms, "
+            "%d doors (%.1f s wall%s)\n",
+            m.world, m.reused ? "reused from" : "built in", m.dir, m.run.outcome, m.run.trajectory_m,
+            m.run.time_s / 60, m.run.places, m.run.rooms, m.run.doors, m.run.wall_s,
+            m.reused ? "" : "; rebuilt because " + m.rebuilt_because);
+      });
+  if (!known_maps.ok()) {
+    std::cerr << "avs-bench: known maps: " << known_maps.status().message() << "\n";
+    return 1;
+  }
+  const double mapping_wall_s = WallNowS() - mapping_wall0;
   const int n_jobs = static_cast<int>(std::min<int64_t>(jobs, static_cast<int64_t>(trials->size())));
   std::cerr << absl::StrFormat("avs-bench: %d trials (%d methods x %d episodes x %d map modes) on %d threads\n",
                                static_cast<int>(trials->size()), static_cast<int>(spec.methods.size()),
                                static_cast<int>(trials->size() / (spec.methods.size() * spec.map_modes.size())),
                                static_cast<int>(spec.map_modes.size()), n_jobs);
-  std::mutex log_mu;
   ObserverFor observer_for;
   if (verbose) {
     observer_for = [&](size_t index) -> SimSearchEnvironment::Observer {
-      const std::string tag = absl::StrFormat("[%d %s]", static_cast<int>(index), MethodName((*trials)[index].method));
-      auto last_counts = std::make_shared<std::string>();
-      return [&log_mu, tag, last_counts](double t_s, const sim::Pose2& X, const avs::v1::SearchEvent& e) {
-        std::string text;
-        if (e.has_decision()) text = "decision: " + e.decision().trigger();
-        if (e.has_action()) {
-          text = absl::StrFormat("action %s subject %d command %d outcome %s",
-                                 avs::v1::ActionType_Name(e.action().action()), e.action().subject_id(),
-                                 e.action().command_id(), avs::v1::CommandOutcome_Name(e.action().outcome()));
-        }
-        if (e.has_detection()) {
-          text = absl::StrFormat("detection %s (%.2f) at (%.2f, %.2f, %.2f) %s", e.detection().label(),
-                                 e.detection().confidence(), e.detection().position().x(),
-                                 e.detection().position().y(), e.detection().position().z(),
-                                 e.detection().header().frame_id());
-        }
-        if (e.has_beliefs()) {  // when the map's shape changed
-          const std::string counts =
-              absl::StrFormat("%d places, %d placeholders, %d doors, %d rooms", e.beliefs().places_size(),
-                              e.beliefs().placeholders_size(), e.beliefs().doors_size(), e.beliefs().rooms_size());
-          if (counts != *last_counts) text = "place map: " + counts;
-          *last_counts = counts;
-        }
-        if (text.empty()) return;
-        std::lock_guard<std::mutex> lock(log_mu);
-        std::cerr << tag << " " << Now(t_s) << absl::StrFormat(" (%.2f, %.2f, %4.0f°) ", X.p.x, X.p.y, X.yaw_rad * 180 / M_PI)
-                  << text << "\n";
-      };
+      return VerboseObserver(&log_mu,
+                             absl::StrFormat("[%d %s]", static_cast<int>(index), MethodName((*trials)[index].method)));
     };
   }
   const double wall0 = WallNowS();
@@ -318,14 +371,18 @@ int Run(int argc, char** argv) {
       "\"command\":", JsonString(command.str()), ",\"preset\":", JsonString(preset_name),
       ",\"trials\":", results.size(), ",\"jobs\":", n_jobs, ",\"wall_s\":", JsonNumber(wall_s),
       ",\"wall_s_per_trial\":", JsonNumber(results.empty() ? 0.0 : wall_s * n_jobs / results.size()),
-      ",\"time_limit_s\":", JsonNumber(time_limit_s), ",\"seed\":", seed);
+      ",\"time_limit_s\":", JsonNumber(time_limit_s), ",\"seed\":", seed,
+      ",\"known_maps_wall_s\":", JsonNumber(mapping_wall_s), ",\"known_maps\":", KnownMapsJson(*known_maps));
   summary_json << SummaryJson(groups, context) << "\n";
   const std::string md = absl::StrFormat(
       "# avs-bench: %s\n\n`%s`\n\n%d trials on %d threads, %.1f s wall (%.1f s per trial and thread).\n"
       "Trajectory and time over the successful trials (the paper's convention); views, collisions and planner "
-      "CPU over all.\n\n%s",
+      "CPU over all.\n\n%s%s",
       preset_name, command.str(), static_cast<int>(results.size()), n_jobs, wall_s,
-      results.empty() ? 0.0 : wall_s * n_jobs / results.size(), SummaryMarkdown(groups));
+      results.empty() ? 0.0 : wall_s * n_jobs / results.size(), SummaryMarkdown(groups),
+      known_maps->empty() ? std::string()
+                          : absl::StrFormat("\n%sKnown maps took %.1f s wall before the trials.\n",
+                                            KnownMapsMarkdown(*known_maps), mapping_wall_s));
   summary_md << md;
   std::cout << md;
   std::cerr << "avs-bench: wrote " << json_path << ", " << summary_json_path << ", " << summary_md_path << "\n";

@@ -13,6 +13,7 @@ namespace avs::bench {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 struct Result {
   int code = -1;
@@ -52,13 +53,19 @@ TEST(BenchMainTest, PresetPlans) {
   EXPECT_THAT(quick.out, HasSubstr("three_rooms"));
   const Result paper = Bench({"--preset", "paper", "--dry-run"});
   EXPECT_EQ(paper.code, 0) << paper.err;
-  EXPECT_EQ(Lines(paper.out), 144);  // 3 targets x 12 placements x 4 methods
+  EXPECT_EQ(Lines(paper.out), 288);  // 3 targets x 12 placements x 4 methods x 2 map modes
   EXPECT_THAT(paper.out, HasSubstr("cas_floor"));
+  EXPECT_THAT(paper.out, HasSubstr(" known "));
+  EXPECT_THAT(paper.out, HasSubstr(" unknown "));
   // Flags override the preset.
   const Result custom = Bench({"--preset", "paper", "--methods", "informed", "--targets", "mug", "--starts", "2",
                                "--placements", "3", "--dry-run"});
   EXPECT_EQ(custom.code, 0) << custom.err;
-  EXPECT_EQ(Lines(custom.out), 6);
+  EXPECT_EQ(Lines(custom.out), 12);  // 2 starts x 3 placements x 2 map modes
+  const Result known = Bench({"--preset", "quick", "--map-modes", "known", "--dry-run"});
+  EXPECT_EQ(known.code, 0) << known.err;
+  EXPECT_EQ(Lines(known.out), 4);
+  EXPECT_THAT(known.out, Not(HasSubstr("unknown")));
 }
 
 TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
@@ -70,8 +77,9 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
       {{"--preset", "huge"}, "--preset: unknown preset 'huge'"},
       {{"--methods", "informed,greedy"}, "--methods: unknown method 'greedy' (informed, uninformed, frontier, oracle)"},
       {{"--targets", "monitor"}, "--targets: 'monitor' is not a search target"},
-      {{"--map-modes", "known"}, "--map-modes: 'known' is not available yet"},
-      {{"--map-modes", "foggy"}, "--map-modes: unknown map mode 'foggy'"},
+      {{"--map-modes", "foggy"}, "--map-modes: unknown map mode 'foggy' (unknown, known)"},
+      {{"--map-modes", "known,known"}, "--map-modes: 'known' is given twice"},
+      {{"--mapping-time-limit-s", "0"}, "--mapping-time-limit-s: must be > 0"},
       {{"--jobs", "0"}, "--jobs"},
       {{"--starts", "0"}, "--starts"},
       {{"--time-limit-s", "-5"}, "--time-limit-s"},
@@ -111,6 +119,24 @@ TEST(BenchMainTest, OracleRunWritesResultsAndFigures) {
   ASSERT_EQ(no_plots.code, 0) << no_plots.err;
   EXPECT_TRUE(std::filesystem::exists(dir + "/np/trials.jsonl"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/np/bars.svg"));
+  std::filesystem::remove_all(dir);
+}
+
+// Known map mode with the oracle alone needs no mapping run (the oracle knows the world):
+// the known series is in the summary and the known episode has its trajectory figure.
+TEST(BenchMainTest, KnownMapModeRunsAndDrawsBothSeries) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const Result r = Bench({"--preset", "quick", "--methods", "oracle", "--map-modes", "unknown,known", "--jobs", "1",
+                          "--out", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("| oracle | unknown | 1 | 1/1"));
+  EXPECT_THAT(r.out, HasSubstr("| oracle | known | 1 | 1/1"));
+  EXPECT_THAT(avs::testing::ReadFile(dir + "/trials.jsonl"), HasSubstr("\"map\":\"known\""));
+  EXPECT_THAT(avs::testing::ReadFile(dir + "/bars.svg"), HasSubstr("known map"));
+  for (const char* f : {"trajectories.svg", "trajectories_known.svg", "trajectories_known.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/maps")) << "no mapping run for the oracle";
   std::filesystem::remove_all(dir);
 }
 

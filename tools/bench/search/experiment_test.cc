@@ -178,7 +178,8 @@ TEST(BenchExperimentTest, BadSpecs) {
 }
 
 TEST(BenchExperimentTest, RunTrialsReportsEveryTrialInPlanOrder) {
-  // Trials that cannot be set up (known map mode) still come back, in order.
+  // Trials that cannot be set up (known map mode without the world's known map) still come
+  // back, in order.
   ExperimentSpec spec = CasFloor();
   spec.methods = {Method::kInformed, Method::kFrontier};
   spec.targets = {"mug"};
@@ -199,7 +200,7 @@ TEST(BenchExperimentTest, RunTrialsReportsEveryTrialInPlanOrder) {
   EXPECT_EQ(calls, trials->size());
   for (size_t i = 0; i < results.size(); ++i) {
     EXPECT_EQ(results[i].outcome, "ERROR");
-    EXPECT_THAT(results[i].reason, HasSubstr("saved-map mode"));
+    EXPECT_THAT(results[i].reason, HasSubstr("needs the world's known map"));
     EXPECT_EQ(results[i].spec.method, (*trials)[i].method);
     EXPECT_EQ(results[i].spec.placement_index, (*trials)[i].placement_index);
   }

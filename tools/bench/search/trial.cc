@@ -149,7 +149,7 @@ absl::StatusOr<TrialResources> LoadTrialResources(const std::string& robot_confi
 }
 
 TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
-                     const SimSearchEnvironment::Observer& observer) {
+                     const SimSearchEnvironment::Observer& observer, const WorldModelHook& after) {
   const double wall0 = WallNowS();
   TrialResult r;
   r.spec = spec;
@@ -160,18 +160,25 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
     profile.total_s = WallNowS() - wall0;
     return r;
   };
-  if (spec.map_mode == MapMode::kKnown) {
-    return error(absl::UnimplementedError("map mode 'known' needs a saved-map mode, which does not exist yet"));
+  // A known map for the server's world model (the oracle has none: it knows the world).
+  const bool known = spec.map_mode == MapMode::kKnown && spec.method != Method::kOracle;
+  if (known && spec.known_map_dir.empty()) {
+    return error(absl::FailedPreconditionError("map mode 'known' needs the world's known map (known_maps.h)"));
   }
   if (spec.base_world == nullptr || resources.detector == nullptr) {
     return error(absl::InvalidArgumentError("trial without a world or a detector"));
   }
-  absl::StatusOr<sim::World> world = sim::WithObjects(*spec.base_world, {spec.placement});
+  // A placement without an id: no target at all (known_maps.h's mapping run; not for the oracle).
+  const bool no_target = spec.placement.id.empty() && spec.method != Method::kOracle;
+  absl::StatusOr<sim::World> world =
+      no_target ? absl::StatusOr<sim::World>(*spec.base_world) : sim::WithObjects(*spec.base_world, {spec.placement});
   if (!world.ok()) return error(world.status());
-  const int target = world->FindObject(spec.placement.id);
-  if (target < 0) return error(absl::InternalError("the placed target is not in the world"));
-  const sim::Object& object = world->objects()[static_cast<size_t>(target)];
-  r.target_position = {object.X_map_object.p.x, object.X_map_object.p.y, object.z_m + 0.5 * object.size_m[2]};
+  const int target = no_target ? -1 : world->FindObject(spec.placement.id);
+  if (target < 0 && !no_target) return error(absl::InternalError("the placed target is not in the world"));
+  if (target >= 0) {
+    const sim::Object& object = world->objects()[static_cast<size_t>(target)];
+    r.target_position = {object.X_map_object.p.x, object.X_map_object.p.y, object.z_m + 0.5 * object.size_m[2]};
+  }
 
   onboard::app::RobotConfig config = resources.robot;
   config.sim.has_start = true;
@@ -205,9 +212,13 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
     r.views = out.views;
     r.decisions = out.decisions;
   } else {
+    // Known map: the archive's frame is the world frame, so the start pose is the start there.
     absl::StatusOr<offboard::world_model::WorldModel> model =
-        offboard::world_model::WorldModel::Create(resources.world_model, resources.knowledge,
-                                                  resources.classifiers);
+        known ? offboard::world_model::WorldModel::CreateWithKnownMap(
+                    resources.world_model, resources.knowledge, resources.classifiers, spec.known_map_dir,
+                    {.X_map_base = {{spec.start.p.x, spec.start.p.y}, spec.start.yaw_rad}})
+              : offboard::world_model::WorldModel::Create(resources.world_model, resources.knowledge,
+                                                          resources.classifiers);
     if (!model.ok()) return error(model.status());
     SimSearchEnvironment env(robot->get(), &*model, resources.world_model.costmap, spec.time_limit_s, &profile);
     env.SetObserver(observer);
@@ -217,7 +228,7 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
     search.set_robot_id(config.robot_id);
     search.set_target_label(spec.target);
     search.set_method(ToProto(spec.method));
-    search.set_map_mode(avs::v1::MAP_MODE_UNKNOWN);
+    search.set_map_mode(known ? avs::v1::MAP_MODE_KNOWN : avs::v1::MAP_MODE_UNKNOWN);
     search.set_timeout_s(spec.time_limit_s);
     offboard::executive::SearchExecutive executive(search, resources.knowledge, &env, resources.executive);
     profile.setup_s = WallNowS() - wall0;
@@ -249,15 +260,17 @@ TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
     r.decisions = out.decisions;
     r.telemetry_rejected = env.counts().telemetry_rejected;
     r.commands_rejected = env.counts().commands_rejected;
+    if (after) after(*model);
   }
 
   r.found = found.has_value();
   if (r.found) {
-    // Map frame = the robot's odometry frame at the start pose.
+    // Map frame = the robot's odometry frame at the start pose (a known map's: the world's).
+    const sim::Pose2 X_world_map = known ? sim::Pose2{} : spec.start;
     const avs::v1::Vector3& p = found->position();
-    const double c = std::cos(spec.start.yaw_rad), s = std::sin(spec.start.yaw_rad);
-    r.found_position = std::array<double, 3>{spec.start.p.x + c * p.x() - s * p.y(),
-                                             spec.start.p.y + s * p.x() + c * p.y(), p.z()};
+    const double c = std::cos(X_world_map.yaw_rad), s = std::sin(X_world_map.yaw_rad);
+    r.found_position = std::array<double, 3>{X_world_map.p.x + c * p.x() - s * p.y(),
+                                             X_world_map.p.y + s * p.x() + c * p.y(), p.z()};
     r.found_error_m = std::hypot((*r.found_position)[0] - r.target_position[0],
                                  (*r.found_position)[1] - r.target_position[1],
                                  (*r.found_position)[2] - r.target_position[2]);

@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -65,11 +66,15 @@ struct TrialSpec {
   int start_index = 0;
   sim::Pose2 start;  // world frame
   int placement_index = 0;
-  sim::ObjectSpec placement;  // the target, id "target"
+  sim::ObjectSpec placement;  // the target, id "target" (id "": no target, known_maps.h's mapping run)
   // The episode's seed: drew the placement and seeds the simulator's noise. The
   // same for every method (and map mode) of one episode.
   uint64_t seed = 1;
   double time_limit_s = 1800;  // simulated
+  // MapMode::kKnown: the known-map archive the world model starts from (known_maps.h
+  // builds one per world). Its map frame is the world frame: the world model starts at
+  // KnownMapStart::X_map_base = `start`, and found positions are world-frame as reported.
+  std::string known_map_dir;
 };
 
 // The planner's R (§VII-B, c = Σ cost + R (1 − Π p)) for benchmark searches. The
@@ -136,11 +141,14 @@ absl::StatusOr<TrialResources> LoadTrialResources(
     const std::string& commonsense_path = offboard::knowledge::kDefaultCommonsensePath,
     const std::string& learned_path = offboard::knowledge::kDefaultLearnedPath);
 
-// Runs one trial. Errors (bad placement, robot or model that cannot be built)
-// come back as a result with outcome ERROR and the reason, not as a Status, so
-// a batch keeps going. `observer` (may be empty) sees every SearchEvent.
+// Runs one trial. Errors (bad placement, robot or model that cannot be built, a
+// known-map trial without a usable archive) come back as a result with outcome ERROR
+// and the reason, not as a Status, so a batch keeps going. `observer` (may be empty)
+// sees every SearchEvent; `after` (may be empty; not for the oracle) sees the world
+// model once the search has ended (known_maps.h saves it).
+using WorldModelHook = std::function<void(const offboard::world_model::WorldModel& model)>;
 TrialResult RunTrial(const TrialSpec& spec, const TrialResources& resources,
-                     const SimSearchEnvironment::Observer& observer = nullptr);
+                     const SimSearchEnvironment::Observer& observer = nullptr, const WorldModelHook& after = nullptr);
 
 // The trial as one JSON object on one line (DESIGN.md §7: method, world, target,
 // map, seed, found, trajectory_m, time_s, views, collisions, decisions,
