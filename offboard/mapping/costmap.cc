@@ -24,7 +24,18 @@ absl::Status ValidateCostmapOptions(const CostmapOptions& o) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapOptions& options) {
+namespace {
+
+bool SameOptions(const CostmapOptions& a, const CostmapOptions& b) {
+  return a.robot_radius_m == b.robot_radius_m && a.inflation_radius_m == b.inflation_radius_m &&
+         a.max_penalty == b.max_penalty && a.unknown_traversable == b.unknown_traversable &&
+         a.unknown_penalty == b.unknown_penalty;
+}
+
+}  // namespace
+
+absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapOptions& options,
+                                       const Costmap* previous) {
   if (absl::Status s = ValidateCostmapOptions(options); !s.ok()) return s;
   Costmap map;
   map.options_ = options;
@@ -35,6 +46,14 @@ absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapO
   map.states_ = grid.StateArray();
   const int w = map.bounds_.width(), h = map.bounds_.height();
   const size_t n = map.states_.size();
+  if (previous != nullptr && SameOptions(previous->options_, options) && previous->bounds_.min == map.bounds_.min &&
+      previous->bounds_.max == map.bounds_.max && previous->resolution_m_ == map.resolution_m_ &&
+      previous->lattice_origin_.x == map.lattice_origin_.x && previous->lattice_origin_.y == map.lattice_origin_.y &&
+      previous->states_ == map.states_) {
+    map.clearance_m_ = previous->clearance_m_;
+    map.factor_ = previous->factor_;
+    return map;
+  }
 
   std::vector<uint8_t> occupied(n);
   for (size_t i = 0; i < n; ++i) occupied[i] = map.states_[i] == CellState::kOccupied;

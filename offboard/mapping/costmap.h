@@ -43,8 +43,15 @@ class Costmap {
  public:
   static constexpr float kLethal = std::numeric_limits<float>::infinity();
 
-  // Built over the grid's stored cells.
-  static absl::StatusOr<Costmap> Build(const OccupancyGrid& grid, const CostmapOptions& options);
+  // Built over the grid's stored cells. With `previous` (a costmap of the same
+  // grid, e.g. the last one built) whose options, lattice, stored cells and
+  // every cell's state are those of `grid` now, its derived maps are copied
+  // instead of recomputed: the costmap depends on the grid only through the
+  // states, so the result is the same (grid_revision() is the grid's now).
+  // A grid whose log-odds changed without any cell changing state, as while
+  // the robot stands still, needs no new distance transform.
+  static absl::StatusOr<Costmap> Build(const OccupancyGrid& grid, const CostmapOptions& options,
+                                       const Costmap* previous = nullptr);
 
   const CostmapOptions& options() const { return options_; }
   const CellBox& bounds() const { return bounds_; }

@@ -92,6 +92,42 @@ TEST(CostmapTest, InflatesByTheRobotRadiusWithARamp) {
   EXPECT_THAT(Costmap::Build(g, o).status().message(), HasSubstr("inflation_radius_m"));
 }
 
+// The same derived maps (states, factors, clearances), cell by cell.
+void ExpectSameCostmap(const Costmap& a, const Costmap& b) {
+  ASSERT_EQ(a.bounds().min, b.bounds().min);
+  ASSERT_EQ(a.bounds().max, b.bounds().max);
+  EXPECT_EQ(a.states(), b.states());
+  EXPECT_EQ(a.factors(), b.factors());
+  for (int y = a.bounds().min.y; y < a.bounds().max.y; ++y) {
+    for (int x = a.bounds().min.x; x < a.bounds().max.x; ++x) ASSERT_EQ(a.ClearanceM({x, y}), b.ClearanceM({x, y}));
+  }
+}
+
+TEST(CostmapTest, ReusingThePreviousCostmapGivesTheCostmapBuiltFromScratch) {
+  OccupancyGrid g = Room(30, 20, {{10, 5}, {10, 6}, {10, 7}});
+  const Costmap first = *Costmap::Build(g, CostmapOptions{});
+  // Evidence that changes log-odds but no state: a free cell freer, a wall cell surer.
+  ASSERT_TRUE(g.SetProbability({3, 3}, 0.13).ok());
+  ASSERT_TRUE(g.SetProbability({10, 6}, 0.96).ok());
+  ASSERT_NE(g.revision(), first.grid_revision());
+  const Costmap reused = *Costmap::Build(g, CostmapOptions{}, &first);
+  ExpectSameCostmap(reused, *Costmap::Build(g, CostmapOptions{}));
+  EXPECT_EQ(reused.grid_revision(), g.revision());
+  // A state that changed (a new obstacle) is not taken from the previous costmap.
+  ASSERT_TRUE(g.SetProbability({20, 10}, 0.97).ok());
+  const Costmap changed = *Costmap::Build(g, CostmapOptions{}, &reused);
+  ExpectSameCostmap(changed, *Costmap::Build(g, CostmapOptions{}));
+  EXPECT_FALSE(changed.Traversable({20, 10}));
+  EXPECT_TRUE(reused.Traversable({20, 10}));
+  // Nor are other options' maps, nor another extent's.
+  CostmapOptions wide;
+  wide.robot_radius_m = 0.4;
+  wide.inflation_radius_m = 0.8;
+  ExpectSameCostmap(*Costmap::Build(g, wide, &changed), *Costmap::Build(g, wide));
+  ASSERT_TRUE(g.SetProbability({200, 10}, 0.12).ok());  // grows the grid
+  ExpectSameCostmap(*Costmap::Build(g, CostmapOptions{}, &changed), *Costmap::Build(g, CostmapOptions{}));
+}
+
 TEST(PathPlannerTest, StraightLineInOpenSpaceCostsLengthOverSpeed) {
   const OccupancyGrid g = Room(80, 40);
   const Costmap map = *Costmap::Build(g, CostmapOptions{});

@@ -45,6 +45,31 @@ absl::Status ValidateOptions(const WorldModelOptions& options) {
   return ValidateRoomRegionOptions(options.room_regions);
 }
 
+// Everything of the place map that RoomRegions::Compute reads, as numbers in a fixed
+// order: equal vectors mean equal inputs (ids and positions of rooms and places, door
+// geometry and p(d), placeholders' frontiers).
+std::vector<double> RegionInputs(const place_map::PlaceMap& places) {
+  std::vector<double> v;
+  for (const place_map::Room& room : places.rooms()) {
+    v.push_back(static_cast<double>(room.id));
+    v.push_back(static_cast<double>(room.place_ids.size()));
+    for (int64_t id : room.place_ids) v.push_back(static_cast<double>(id));
+  }
+  v.push_back(-1);
+  for (const place_map::Place& p : places.places()) {
+    v.insert(v.end(), {static_cast<double>(p.id), p.position.x, p.position.y});
+  }
+  v.push_back(-2);
+  for (const place_map::Door& d : places.doors()) {
+    v.insert(v.end(), {d.center.x, d.center.y, d.width_m, d.crossing_yaw_rad, d.probability});
+  }
+  v.push_back(-3);
+  for (const place_map::Placeholder& h : places.placeholders()) {
+    v.insert(v.end(), {h.frontier_centroid.x, h.frontier_centroid.y});
+  }
+  return v;
+}
+
 }  // namespace
 
 absl::Status ValidateKnownMapStart(const KnownMapStart& start) {
@@ -370,11 +395,16 @@ absl::Status WorldModel::Refresh(double stamp_s) {
   if (stamp_s < settled_at || last_geometry_s_ < settled_at ||
       stamp_s - last_geometry_s_ >= options_.place_map_max_period_s) {
     last_geometry_s_ = stamp_s;
-    AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap, mapping::Costmap::Build(mapper_.grid(), options_.costmap));
-    absl::StatusOr<mapping::TravelCostMap> reach =
-        mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
-    AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
-    RefreshRegions(&costmap);
+    AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap,
+                         mapping::Costmap::Build(mapper_.grid(), options_.costmap,
+                                                 last_costmap_ ? &*last_costmap_ : nullptr));
+    {
+      absl::StatusOr<mapping::TravelCostMap> reach =
+          mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
+      AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
+      RefreshRegions(&costmap);
+    }
+    last_costmap_ = std::move(costmap);
   }
   RefreshBeliefs(stamp_s);
   return absl::OkStatus();
@@ -382,15 +412,30 @@ absl::Status WorldModel::Refresh(double stamp_s) {
 
 void WorldModel::RefreshRegions(const mapping::Costmap* costmap) {
   ++stats_.place_map_updates;
-  // The rooms' extents with the place map, so both describe the same rooms.
-  absl::StatusOr<RoomRegions> regions =
-      RoomRegions::Compute(mapper_.grid(), places_, options_.room_regions, costmap);
+  // The rooms' extents with the place map, so both describe the same rooms. They are a
+  // function of the cell states and the place map only: when neither changed since they
+  // were computed, they are kept (a robot taking views changes log-odds, rarely states).
+  const mapping::OccupancyGrid& grid = mapper_.grid();
+  std::vector<mapping::CellState> states =
+      costmap != nullptr && costmap->grid_revision() == grid.revision() ? costmap->states() : grid.StateArray();
+  std::vector<double> inputs = RegionInputs(places_);
+  if (regions_revision_ > 0 && grid.bounds().min == regions_box_.min && grid.bounds().max == regions_box_.max &&
+      states == regions_states_ && inputs == regions_places_) {
+    ++stats_.room_regions_reused;
+    return;
+  }
+  absl::StatusOr<RoomRegions> regions = RoomRegions::Compute(grid, places_, options_.room_regions, costmap);
   if (regions.ok()) {
     regions_ = std::move(*regions);
     ++regions_revision_;
+    regions_states_ = std::move(states);
+    regions_box_ = grid.bounds();
+    regions_places_ = std::move(inputs);
     std::erase_if(room_trees_, [&](const auto& entry) { return regions_.Find(entry.first) == nullptr; });
   } else {
     stats_.last_error = std::string(regions.status().message());
+    regions_states_.clear();
+    regions_places_.clear();  // recomputed next time
   }
 }
 

@@ -31,6 +31,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "avs/v1/map.pb.h"
@@ -112,6 +113,9 @@ struct WorldModelStats {
   uint64_t scans_matched = 0;
   uint64_t rejected = 0;  // malformed, non-finite or out-of-order
   uint64_t place_map_updates = 0;  // the map parts refreshed (see place_map_min_motion_m)
+  // ... of which the room regions were those of the previous refresh: the grid's cell
+  // states and the place map were the same, so they were kept rather than recomputed.
+  uint64_t room_regions_reused = 0;
   uint64_t refreshes = 0;          // beliefs and snapshot refreshed: the snapshot's revision
   uint64_t depth_frames = 0;             // accepted (see depth_map().stats() for more)
   uint64_t depth_frames_integrated = 0;  // passed the motion filter
@@ -249,6 +253,15 @@ class WorldModel {
   DepthMap depth_;
   RoomRegions regions_;
   uint64_t regions_revision_ = 0;
+  // What regions_ were computed from (RoomRegions::Compute depends on nothing else):
+  // the grid's cell states over its stored box and the place map's rooms, places,
+  // doors and placeholders (RegionInputs in world_model.cc).
+  std::vector<mapping::CellState> regions_states_;
+  mapping::CellBox regions_box_;
+  std::vector<double> regions_places_;
+  // The costmap of the last map-parts refresh, reused by the next when no cell
+  // changed state (Costmap::Build).
+  std::optional<mapping::Costmap> last_costmap_;
   // RoomOcTree's cache: a room's crop and the map and region revisions it is of.
   struct CachedRoomTree {
     std::unique_ptr<octomap::OcTree> tree;

@@ -83,6 +83,61 @@ TEST_F(WorldModelTest, TelemetryBecomesAPlaceMapWithRoomsDoorsAndBeliefs) {
   }
 }
 
+// Same rooms, cells and outlines.
+void ExpectSameRegions(const RoomRegions& got, const RoomRegions& want, const mapping::OccupancyGrid& grid) {
+  ASSERT_EQ(got.regions().size(), want.regions().size());
+  for (size_t i = 0; i < want.regions().size(); ++i) {
+    const RoomRegion& a = got.regions()[i];
+    const RoomRegion& b = want.regions()[i];
+    EXPECT_EQ(a.room_id, b.room_id);
+    EXPECT_EQ(a.cell_count, b.cell_count);
+    EXPECT_EQ(a.cells.min, b.cells.min);
+    EXPECT_EQ(a.cells.max, b.cells.max);
+    EXPECT_EQ(a.outline, b.outline);
+  }
+  const mapping::CellBox& box = grid.bounds();
+  for (int y = box.min.y; y < box.max.y; ++y) {
+    for (int x = box.min.x; x < box.max.x; ++x) {
+      const mapping::Vec2 p = grid.CellCenter({x, y});
+      ASSERT_EQ(got.RoomAt(p), want.RoomAt(p)) << x << ", " << y;
+    }
+  }
+}
+
+TEST_F(WorldModelTest, RoomRegionsKeptWhileNothingChangedAreThoseComputedFromScratch) {
+  // Every refresh's regions against RoomRegions::Compute on the model's grid and place
+  // map: while the robot drives (recomputed) and while it stands still scanning the
+  // same scene (the states settle and the regions are kept).
+  uint64_t updates = 0;
+  avs::v1::Telemetry last_odometry, last_scan;
+  auto check = [&](const avs::v1::Telemetry& t) {
+    auto result = model_->Add(t);
+    ASSERT_TRUE(result.ok()) << result.status();
+    if (t.has_odometry()) last_odometry = t;
+    if (t.has_laser_scan()) last_scan = t;
+    if (model_->stats().place_map_updates == updates) return;
+    updates = model_->stats().place_map_updates;
+    absl::StatusOr<RoomRegions> fresh = RoomRegions::Compute(model_->mapper().grid(), model_->places());
+    ASSERT_TRUE(fresh.ok()) << fresh.status();
+    ExpectSameRegions(model_->room_regions(), *fresh, model_->mapper().grid());
+  };
+  drive_->DriveTo(7.5, 5.0, check);
+  drive_->DriveTo(7.5, 2.8, check);
+  const uint64_t reused_driving = model_->stats().room_regions_reused;
+  const uint64_t updates_driving = model_->stats().place_map_updates;
+  ASSERT_TRUE(last_odometry.has_odometry() && last_scan.has_laser_scan());
+  const double t0 = Now();
+  for (int k = 1; k <= 300; ++k) {  // 30 s standing still
+    avs::v1::Telemetry odometry = last_odometry, scan = last_scan;
+    *odometry.mutable_odometry()->mutable_header()->mutable_stamp() = Stamp(t0 + 0.1 * k);
+    *scan.mutable_laser_scan()->mutable_header()->mutable_stamp() = Stamp(t0 + 0.1 * k);
+    check(odometry);
+    check(scan);
+  }
+  EXPECT_LT(reused_driving, updates_driving) << "driving into new space changes the grid's states";
+  EXPECT_GT(model_->stats().room_regions_reused, reused_driving) << "standing still, the states settle";
+}
+
 TEST_F(WorldModelTest, MalformedAndOutOfOrderTelemetryIsRejectedAndCounted) {
   DriveTo(3.0, 5.0);
   const uint64_t scans = model_->stats().scans;

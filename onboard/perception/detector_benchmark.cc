@@ -427,7 +427,7 @@ BENCHMARK(BM_DetectAllLabels)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 // The matcher alone: one model view (1000 descriptors) against one image
 // (1200), both directions, for each implementation (hamming.h); the portable
-// one is what a CPU without AVX-512 VPOPCNTDQ runs.
+// one is what a CPU without AVX-512 BW and BITALG runs.
 void BM_MatchOneView(benchmark::State& state) {
   const auto implementation = static_cast<internal::KnnImplementation>(state.range(0));
   cv::Mat model(1000, internal::kDescriptorBytes, CV_8U);

@@ -7,9 +7,11 @@
 // directions of Lowe's ratio test. Ties go to the lower index, so every
 // implementation returns the same result: a portable one (with the POPCNT
 // instruction on x86-64 CPUs that have it) and, where the CPU has AVX-512
-// VPOPCNTDQ, one that compares a query with 8 descriptors per instruction
-// (`b` is kept transposed for it, BinaryDescriptors). cv::BFMatcher::knnMatch
-// does one direction about 5× slower than the portable version here.
+// BW and BITALG, one that compares a query with 32 descriptors per
+// instruction in 16-bit lanes (`b` is kept transposed into blocks of 16-bit
+// words for it, BinaryDescriptors; a distance is at most 256) and keeps both
+// directions' two nearest with min/max, without branches. cv::BFMatcher::
+// knnMatch does one direction about 5× slower than the portable version here.
 //
 // Thread-safety: BinaryDescriptors is immutable after construction; the
 // functions are pure.
@@ -38,9 +40,14 @@ struct Nearest2 {
 int Hamming256(const uint8_t* a, const uint8_t* b);
 
 // A set of descriptors (rows of a CV_8U matrix, 32 bytes each), kept both as
-// rows and transposed into four 64-bit word columns padded to a multiple of 8.
+// rows and transposed in blocks of kBlock descriptors: block k holds word w
+// (0..15: bytes 2w, 2w + 1 of a row) of descriptors kBlock·k .. kBlock·k + 31
+// at block(k)[w · kBlock + lane]; the last block is padded with zeros.
 class BinaryDescriptors {
  public:
+  static constexpr int kWords = 16;
+  static constexpr int kBlock = 32;
+
   BinaryDescriptors() = default;
   // `rows` must be CV_8U with 32 columns (or empty).
   explicit BinaryDescriptors(const cv::Mat& rows);
@@ -48,13 +55,12 @@ class BinaryDescriptors {
   int size() const { return rows_.rows; }
   const cv::Mat& rows() const { return rows_; }
   const uint8_t* row(int i) const { return rows_.ptr<uint8_t>(i); }
-  // Word w (0..3) of every descriptor, padded with zeros to padded_size().
-  const uint64_t* column(int w) const { return columns_[static_cast<size_t>(w)].data(); }
-  int padded_size() const { return static_cast<int>(columns_[0].size()); }
+  int blocks() const { return static_cast<int>(blocks_.size() / (kWords * kBlock)); }
+  const uint16_t* block(int k) const { return blocks_.data() + static_cast<size_t>(k) * kWords * kBlock; }
 
  private:
   cv::Mat rows_;
-  std::vector<uint64_t> columns_[4];
+  std::vector<uint16_t> blocks_;
 };
 
 enum class KnnImplementation : uint8_t { kFastest, kPortable };

@@ -82,5 +82,54 @@ TEST(HammingTest, EveryImplementationMatchesTheDefinition) {
   RecordProperty("vector_knn", HasVectorKnn() ? "avx512" : "portable only");
 }
 
+// Descriptors with only a few bits set: small distances, many ties, so the
+// lower-index rule and the vector version's skipped blocks are exercised.
+cv::Mat SparseDescriptors(int n, uint64_t seed) {
+  cv::Mat m = cv::Mat::zeros(n, kDescriptorBytes, CV_8U);
+  cv::RNG rng(seed);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const int bit = rng.uniform(0, 8 * kDescriptorBytes);
+      m.at<uint8_t>(i, bit / 8) |= static_cast<uint8_t>(1U << (bit % 8));
+    }
+  }
+  return m;
+}
+
+TEST(HammingTest, EveryImplementationMatchesTheDefinitionAroundTheVectorWidth) {
+  // Sizes around the 32 lanes of the vector version, one image-sized set, and
+  // both dense and tie-heavy descriptors.
+  const std::vector<std::pair<int, int>> sizes{{31, 31}, {32, 32}, {33, 64}, {70, 65}, {3, 95}, {1000, 1200}};
+  for (const auto& [na, nb] : sizes) {
+    for (bool sparse : {false, true}) {
+      const cv::Mat a = sparse ? SparseDescriptors(na, 100 + na) : RandomDescriptors(na, 100 + na);
+      const cv::Mat b = sparse ? SparseDescriptors(nb, 200 + nb) : RandomDescriptors(nb, 200 + nb);
+      const BinaryDescriptors bd(b);
+      const int begin = na / 3;
+      std::vector<Nearest2> want_a;
+      std::vector<Nearest2> want_b;
+      Reference(a, begin, na, b, &want_a, &want_b);
+      std::vector<Nearest2> got_a(static_cast<size_t>(na - begin));
+      std::vector<Nearest2> got_b(static_cast<size_t>(nb));
+      MutualKnn2(a, begin, na, bd, got_a.data(), got_b.data(), KnnImplementation::kFastest);
+      EXPECT_EQ(got_a, want_a) << na << "x" << nb << (sparse ? " sparse" : " dense");
+      EXPECT_EQ(got_b, want_b) << na << "x" << nb << (sparse ? " sparse" : " dense");
+    }
+  }
+}
+
+TEST(HammingTest, TransposedBlocksHoldTheRowsWords) {
+  const cv::Mat rows = RandomDescriptors(45, 7);
+  const BinaryDescriptors bd(rows);
+  ASSERT_EQ(bd.blocks(), 2);
+  for (int i = 0; i < bd.blocks() * BinaryDescriptors::kBlock; ++i) {
+    for (int w = 0; w < BinaryDescriptors::kWords; ++w) {
+      const int want = i < rows.rows ? rows.at<uint8_t>(i, 2 * w) | rows.at<uint8_t>(i, 2 * w + 1) << 8 : 0;
+      const int got = bd.block(i / BinaryDescriptors::kBlock)[w * BinaryDescriptors::kBlock + i % BinaryDescriptors::kBlock];
+      ASSERT_EQ(got, want) << "word " << w << " row " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace avs::onboard::perception::internal
