@@ -432,8 +432,12 @@ SearchExecutive::Drive SearchExecutive::DriveTo(double x, double y, std::optiona
   }
   if (follow->waypoints_size() == 0) {
     if (!path.ok() && std::hypot(x - snap->robot_x_m, y - snap->robot_y_m) > options_.goal_tolerance_m) {
-      EmitNote(absl::StrFormat("no path to (%.2f, %.2f): %s", x, y, std::string(path.status().message())));
-      return Drive::kFailed;
+      EmitNote(absl::StrFormat("no path to (%.2f, %.2f): %s%s", x, y, std::string(path.status().message()),
+                               retry_blocked ? "; moving into open space and planning again" : ""));
+      // The robot may stand where the inflated map cuts it off (in a doorway, by a wall):
+      // from open space nearby the way may be clear. Once; then the goal is unreachable.
+      if (!retry_blocked || Unstick() != Drive::kReached) return Drive::kFailed;
+      return DriveTo(x, y, yaw, poll, /*retry_blocked=*/false);
     }
     auto* w = follow->add_waypoints();  // here already: at most a turn
     w->set_x(snap->robot_x_m);
