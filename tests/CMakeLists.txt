@@ -1,10 +1,11 @@
 # Cross-module tests (DESIGN.md §2): real processes on loopback, the wire contract
 # lint, and the layering rule.
 avs_cc_library(NAME test_process SRCS support/process.cc HDRS support/process.h)
+avs_cc_library(NAME hand_robot SRCS support/hand_robot.cc HDRS support/hand_robot.h DEPS avs::protos gRPC::grpc++)
 
 avs_cc_test(NAME server_integration_test
   SRCS server_integration_test.cc
-  DEPS avs::test_process avs::protos avs::grpc_client_protos gRPC::grpc++
+  DEPS avs::test_process avs::hand_robot avs::protos avs::grpc_client_protos gRPC::grpc++
   LABELS integration TIMEOUT 300)
 add_dependencies(server_integration_test avs-server avsctl)
 
@@ -58,7 +59,7 @@ add_dependencies(replay_integration_test avs-server avs-onboard)
 # robot: statuses of bad requests, corrupt archives, avsctl map save / search start --map.
 avs_cc_test(NAME known_map_server_test
   SRCS known_map_server_test.cc
-  DEPS avs::test_process avs::protos gRPC::grpc++
+  DEPS avs::test_process avs::hand_robot avs::protos gRPC::grpc++
   LABELS integration TIMEOUT 300)
 add_dependencies(known_map_server_test avs-server avs-onboard avsctl)
 

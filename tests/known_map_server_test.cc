@@ -15,6 +15,7 @@
 #include "avs/v1/robot_link.grpc.pb.h"
 #include "avs/v1/search.grpc.pb.h"
 #include "grpcpp/create_channel.h"
+#include "tests/support/hand_robot.h"
 #include "tests/support/process.h"
 
 namespace avs::testing {
@@ -56,23 +57,6 @@ class ServerProcess {
   std::string address_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<avs::v1::SearchService::Stub> search_;
-};
-
-// A robot that says Hello and nothing else (or some odometry): connected, nothing mapped.
-struct HandRobot {
-  grpc::ClientContext context;
-  std::unique_ptr<grpc::ClientReaderWriter<avs::v1::ConnectRequest, avs::v1::ConnectResponse>> stream;
-  bool welcomed = false;
-  HandRobot(avs::v1::RobotLink::Stub* stub, const std::string& robot_id) {
-    stream = stub->Connect(&context);
-    avs::v1::ConnectRequest hello;
-    hello.mutable_hello()->set_robot_id(robot_id);
-    hello.mutable_hello()->set_heartbeat_period_s(0.1);
-    stream->Write(hello);
-    avs::v1::ConnectResponse first;
-    welcomed = stream->Read(&first) && first.has_welcome();
-  }
-  ~HandRobot() { context.TryCancel(); }
 };
 
 avs::v1::StartSearchRequest KnownSearch(const std::string& robot, const std::string& map) {
@@ -166,7 +150,7 @@ TEST_F(KnownMapServerTest, SaveMapWritesTheArchiveAndEveryBadRequestGetsItsStatu
   auto link = avs::v1::RobotLink::NewStub(server_->channel());
   {
     HandRobot hand(link.get(), "hand");
-    ASSERT_TRUE(hand.welcomed);
+    ASSERT_TRUE(hand.welcomed());
     grpc::Status s = SaveMap("hand", "m", false);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << s.error_message();
     EXPECT_THAT(s.error_message(), HasSubstr("mapped yet"));
@@ -322,7 +306,7 @@ TEST(KnownMapNoMapsDirTest, WithoutMapsDirEverythingNamesTheFlag) {
     ServerProcess server(dir, "plain", {});
     auto link = avs::v1::RobotLink::NewStub(server.channel());
     HandRobot hand(link.get(), "hand");
-    ASSERT_TRUE(hand.welcomed);
+    ASSERT_TRUE(hand.welcomed());
     avs::v1::SaveMapRequest save;
     save.set_robot_id("hand");
     save.set_name("m");

@@ -14,6 +14,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "grpcpp/create_channel.h"
+#include "tests/support/hand_robot.h"
 #include "tests/support/process.h"
 
 namespace avs::testing {
@@ -54,23 +55,6 @@ std::unique_ptr<grpc::ClientContext> Context(const std::string& token = "") {
   if (!token.empty()) context->AddMetadata("authorization", "Bearer " + token);
   return context;
 }
-
-// A robot connection made by hand: Hello, then reads the server's answer.
-struct HandRobot {
-  grpc::ClientContext context;
-  std::unique_ptr<grpc::ClientReaderWriter<avs::v1::ConnectRequest, avs::v1::ConnectResponse>> stream;
-  avs::v1::ConnectResponse first;
-  bool got_first = false;
-
-  HandRobot(avs::v1::RobotLink::Stub* stub, const std::string& robot_id) {
-    stream = stub->Connect(&context);
-    avs::v1::ConnectRequest hello;
-    hello.mutable_hello()->set_robot_id(robot_id);
-    hello.mutable_hello()->set_heartbeat_period_s(0.1);
-    stream->Write(hello);
-    got_first = stream->Read(&first);
-  }
-};
 
 TEST(ServerIntegrationTest, HealthIsServingForEveryService) {
   Server server;

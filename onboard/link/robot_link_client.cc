@@ -23,7 +23,8 @@ double RealtimeNow() { return control::LoopClock::RealtimeNow(); }
 
 double ToSeconds(const google::protobuf::Timestamp& t) { return t.seconds() + t.nanos() * 1e-9; }
 
-// Pose of a map-frame point in odom, given the pose of odom in map.
+}  // namespace
+
 control::Pose2 MapToOdom(const control::Pose2& odom_in_map, double x, double y, double yaw) {
   const double dx = x - odom_in_map.x, dy = y - odom_in_map.y;
   const double c = std::cos(odom_in_map.yaw), s = std::sin(odom_in_map.yaw);
@@ -41,8 +42,6 @@ avs::v1::CommandOutcome ToProto(control::CommandOutcome o) {
   }
   return avs::v1::COMMAND_OUTCOME_UNSPECIFIED;
 }
-
-}  // namespace
 
 RobotLinkClient::RobotLinkClient(LinkConfig config, avs::v1::Hello hello, LinkCapabilities capabilities,
                                  control::LinkHealth* health, common::SpscQueue<control::ControlCommand>* to_loop,

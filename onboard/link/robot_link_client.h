@@ -67,6 +67,12 @@ struct LinkStats {
   std::atomic<uint64_t> server_messages_rejected{0};
 };
 
+// A map-frame pose in odom, given the pose of odom in map (how commands planned
+// in the map frame become the loop's odom-frame goals).
+control::Pose2 MapToOdom(const control::Pose2& odom_in_map, double x, double y, double yaw);
+// The loop's command outcome as the protocol's.
+avs::v1::CommandOutcome ToProto(control::CommandOutcome outcome);
+
 // Actions this robot can execute; others are acknowledged UNSUPPORTED.
 struct LinkCapabilities {
   bool base = true;  // Stop and FollowPath (false: a replayed robot cannot move)

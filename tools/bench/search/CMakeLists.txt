@@ -6,7 +6,7 @@ avs_cc_library(NAME bench_search
   SRCS bench_robot.cc sim_environment.cc oracle.cc trial.cc experiment.cc summary.cc json.cc figures.cc known_maps.cc
   HDRS bench_robot.h sim_environment.h oracle.h trial.h experiment.h summary.h json.h profile.h figures.h known_maps.h
   DEPS avs::bench_plot avs::executive avs::place_properties avs::world_model avs::world_model_sim_telemetry avs::sim_hardware avs::camera_rig avs::perception_pipeline
-       avs::robot_config avs::control avs::perception avs::spsc_queue avs::sim_world avs::sim_render
+       avs::robot_config avs::control avs::link avs::perception avs::spsc_queue avs::sim_world avs::sim_render
        avs::sim_engine avs::knowledge avs::mapping avs::views avs::config avs::proto_checks avs::status avs::protos
        absl::strings absl::str_format absl::status absl::statusor octomap octomath Threads::Threads ${OpenCV_LIBS})
 

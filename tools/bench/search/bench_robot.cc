@@ -8,6 +8,7 @@
 #include "onboard/app/camera_rig.h"
 #include "onboard/common/proto_checks.h"
 #include "onboard/common/status_macros.h"
+#include "onboard/link/robot_link_client.h"
 #include "onboard/perception/appearance.h"
 #include "onboard/perception/telemetry_proto.h"
 
@@ -19,33 +20,7 @@ namespace control = onboard::control;
 namespace perception = onboard::perception;
 namespace sim_telemetry = offboard::world_model::testing;
 
-// A pose in the map frame expressed in odom, given the pose of odom in map
-// (what onboard/link does with a command's map_to_odom).
-control::Pose2 MapToOdom(const control::Pose2& odom_in_map, double x, double y, double yaw) {
-  const double c = std::cos(odom_in_map.yaw), s = std::sin(odom_in_map.yaw);
-  const double dx = x - odom_in_map.x, dy = y - odom_in_map.y;
-  return {c * dx + s * dy, -s * dx + c * dy, std::remainder(yaw - odom_in_map.yaw, 2 * M_PI)};
-}
-
 control::Pose2 FromProto(const avs::v1::Transform2D& t) { return {t.pose().x(), t.pose().y(), t.pose().yaw()}; }
-
-avs::v1::CommandOutcome ToProto(control::CommandOutcome outcome) {
-  switch (outcome) {
-    case control::CommandOutcome::kSucceeded:
-      return avs::v1::COMMAND_OUTCOME_SUCCEEDED;
-    case control::CommandOutcome::kPreempted:
-      return avs::v1::COMMAND_OUTCOME_PREEMPTED;
-    case control::CommandOutcome::kBlocked:
-      return avs::v1::COMMAND_OUTCOME_BLOCKED;
-    case control::CommandOutcome::kAbortedSafety:
-      return avs::v1::COMMAND_OUTCOME_ABORTED_SAFETY;
-    case control::CommandOutcome::kTimedOut:
-      return avs::v1::COMMAND_OUTCOME_TIMED_OUT;
-    case control::CommandOutcome::kFailed:
-      return avs::v1::COMMAND_OUTCOME_FAILED;
-  }
-  return avs::v1::COMMAND_OUTCOME_UNSPECIFIED;
-}
 
 }  // namespace
 
@@ -260,7 +235,7 @@ absl::StatusOr<uint64_t> BenchRobot::Send(const avs::v1::Command& command) {
       c.waypoint_count = path.waypoints_size();
       for (int i = 0; i < path.waypoints_size(); ++i) {
         const avs::v1::Pose2D& w = path.waypoints(i);
-        c.waypoints_odom[i] = MapToOdom(odom_in_map, w.x(), w.y(), w.yaw());
+        c.waypoints_odom[i] = onboard::link::MapToOdom(odom_in_map, w.x(), w.y(), w.yaw());
       }
       c.max_speed_mps = path.max_speed_mps();
       c.goal_tolerance_m = path.goal_tolerance_m();
@@ -299,7 +274,7 @@ absl::StatusOr<uint64_t> BenchRobot::Send(const avs::v1::Command& command) {
       c.odom_in_map = v.has_map_to_odom() ? FromProto(v.map_to_odom()) : odom_in_map_;
       c.kind = control::CommandKind::kProcessView;
       c.waypoint_count = 1;
-      c.waypoints_odom[0] = MapToOdom(c.odom_in_map, v.pose().x(), v.pose().y(), v.pose().yaw());
+      c.waypoints_odom[0] = onboard::link::MapToOdom(c.odom_in_map, v.pose().x(), v.pose().y(), v.pose().yaw());
       c.align_yaw = true;
       c.view_id = v.view_id();
       break;
@@ -380,7 +355,7 @@ void BenchRobot::Step(const TelemetrySink& sink) {
     avs::v1::CommandResult r;
     *r.mutable_header()->mutable_stamp() = sim_telemetry::Stamp(options_.robot_clock_t0_s + done.stamp_s);
     r.set_command_id(done.id);
-    r.set_outcome(ToProto(done.outcome));
+    r.set_outcome(onboard::link::ToProto(done.outcome));
     r.mutable_final_pose_odom()->set_x(done.pose_odom.x);
     r.mutable_final_pose_odom()->set_y(done.pose_odom.y);
     r.mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
