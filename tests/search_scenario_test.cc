@@ -9,6 +9,8 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <map>
 #include <cmath>
 #include <filesystem>
 #include <thread>
@@ -152,6 +154,30 @@ std::string Transcript(const std::vector<avs::v1::SearchEvent>& events) {
   return out;
 }
 
+// One line per search for the test log: how it went, so a slow or odd run can be told
+// from the others without rerunning it (the server's wall time from start to end, about
+// kTimeScale times as much simulated, and which actions did not succeed).
+void Report(const avs::v1::Search& done, const std::vector<avs::v1::SearchEvent>& events) {
+  const double wall_s = static_cast<double>(done.end_time().seconds() - done.start_time().seconds()) +
+                         1e-9 * static_cast<double>(done.end_time().nanos() - done.start_time().nanos());
+  std::map<std::string, int> outcomes;
+  int actions = 0;
+  for (const auto& e : events) {
+    if (!e.has_action() || e.action().outcome() == avs::v1::COMMAND_OUTCOME_UNSPECIFIED) continue;
+    ++actions;
+    if (e.action().outcome() != avs::v1::COMMAND_OUTCOME_SUCCEEDED) {
+      ++outcomes[avs::v1::ActionType_Name(e.action().action()) + " " + avs::v1::CommandOutcome_Name(e.action().outcome())];
+    }
+  }
+  std::string others;
+  for (const auto& [what, n] : outcomes) others += " " + what + " x" + std::to_string(n) + ";";
+  std::printf("search %s: %s after %.0f s wall (time scale %.0f), %.1f m, %u views, %u decisions, "
+              "%d actions ended; not succeeded:%s\n",
+              done.search_id().c_str(), avs::v1::SearchState_Name(done.state()).c_str(), wall_s, kTimeScale,
+              done.trajectory_m(), done.views(), done.decisions(), actions,
+              others.empty() ? " none" : others.c_str());
+}
+
 // Fig. 11 (a): from the west end of the corridor the robot looks for the cereal box; it
 // goes into the kitchen, searches it and finds the box there.
 TEST_F(SearchScenarioTest, FromTheCorridorTheRobotFindsTheCerealBoxInTheKitchen) {
@@ -163,6 +189,7 @@ TEST_F(SearchScenarioTest, FromTheCorridorTheRobotFindsTheCerealBoxInTheKitchen)
   const std::vector<avs::v1::SearchEvent> events = Watch(search.search_id(), std::chrono::seconds(600));
   const std::string transcript = Transcript(events);
   const avs::v1::Search done = Get(search.search_id());
+  Report(done, events);
   ASSERT_EQ(done.state(), avs::v1::SEARCH_STATE_FOUND)
       << transcript << "server:\n" << server_->Stderr() << "onboard:\n" << onboard_->Stderr();
   const std::array<double, 2> box = BoxInMap();
@@ -326,6 +353,7 @@ TEST_F(SearchScenarioTest, OnTheMapOfAnEarlierRunTheRobotFindsTheCerealBox) {
   const std::vector<avs::v1::SearchEvent> events = Watch(search.search_id(), std::chrono::seconds(600));
   const std::string transcript = Transcript(events);
   const avs::v1::Search done = Get(search.search_id());
+  Report(done, events);
   ASSERT_EQ(done.state(), avs::v1::SEARCH_STATE_FOUND)
       << transcript << "server:\n" << server_->Stderr() << "onboard:\n" << onboard_->Stderr();
   // The box in the saved map's frame: world minus run 1's start.
