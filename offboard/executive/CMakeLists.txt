@@ -5,3 +5,4 @@ avs_cc_library(NAME executive
        absl::str_format)
 
 avs_cc_test(NAME search_world_test SRCS search_world_test.cc DEPS avs::executive)
+avs_cc_test(NAME executive_test SRCS executive_test.cc DEPS avs::executive)

@@ -384,6 +384,13 @@ SearchExecutive::Drive SearchExecutive::RunCommand(avs::v1::Command command, dou
     if (r.ok()) {
       if (result != nullptr) *result = *r;
       EmitAction(type, subject, *id, r->outcome());
+      // Why the robot ended it (for a safety stop: which watchdog, with its figures). A
+      // view's reason reaches the notes in ProcessView's error; a drive's has no other way.
+      if (type != avs::v1::ACTION_TYPE_PROCESS_VIEW && r->outcome() != avs::v1::COMMAND_OUTCOME_SUCCEEDED &&
+          !r->message().empty()) {
+        EmitNote(absl::StrCat("FollowPath command ", *id, " ended ", avs::v1::CommandOutcome_Name(r->outcome()), ": ",
+                              r->message()));
+      }
       return r->outcome() == avs::v1::COMMAND_OUTCOME_SUCCEEDED ? Drive::kReached : Drive::kFailed;
     }
     if (r.status().code() != absl::StatusCode::kDeadlineExceeded) {
@@ -911,7 +918,11 @@ SearchOutcome SearchExecutive::RunFrontier() {
       v.y_m = snap.robot_y_m;
       v.yaw_rad = Wrap(snap.robot_yaw_rad + k * kPi / 2);
       v.tilt_rad = -0.3;
-      (void)ProcessView(v, next_view_id_++);
+      absl::StatusOr<bool> seen = ProcessView(v, next_view_id_++);
+      // As in SearchRoom: a view the robot did not process says why.
+      if (!seen.ok() && seen.status().code() != absl::StatusCode::kCancelled) {
+        EmitNote(std::string(seen.status().message()));
+      }
     }
     return false;
   });

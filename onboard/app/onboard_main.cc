@@ -14,6 +14,7 @@
 #include "onboard/common/sha256.h"
 #include "onboard/control/control_loop.h"
 #include "onboard/control/loop_clock.h"
+#include "onboard/control/stop_reason.h"
 #include "onboard/link/robot_link_client.h"
 #include "onboard/link/view_results.h"
 #include "onboard/perception/object_detector.h"
@@ -43,6 +44,18 @@ avs::v1::Telemetry ScanToTelemetry(const control::LaserFrame& f, const control::
   scan->set_range_max(f.range_max_m);
   scan->mutable_ranges()->Add(f.ranges_m.begin(), f.ranges_m.begin() + f.count);
   return t;
+}
+
+// "laser_stale 3, link_lost 1": the commands the loop ended BLOCKED, ABORTED_SAFETY,
+// TIMED_OUT or FAILED, by cause (each was logged when it happened).
+std::string StopCounts(const control::ControlLoop& loop) {
+  std::string out;
+  for (int i = 0; i < control::kStopCauseCount; ++i) {
+    const auto cause = static_cast<control::StopCause>(i);
+    const uint64_t n = cause == control::StopCause::kNone ? 0 : loop.stops(cause);
+    if (n > 0) out += (out.empty() ? "" : ", ") + std::string(control::StopCauseName(cause)) + " " + std::to_string(n);
+  }
+  return out.empty() ? "none" : out;
 }
 
 int Run(int argc, char** argv) {
@@ -354,6 +367,7 @@ int Run(int argc, char** argv) {
               << config.recorder.directory << " (dropped " << rs.dropped_queue_full + rs.dropped_write_error << ")"
               << (closed.ok() ? "" : ": " + std::string(closed.message())) << std::endl;
   }
+  std::cout << "avs-onboard: commands stopped by the control loop: " << StopCounts(loop) << std::endl;
   std::cout << "avs-onboard: stopped (collisions: " << (sim_base ? sim_base->collisions() : 0) << ", link connects: "
             << link.stats().connects.load() << ")" << std::endl;
   return 0;

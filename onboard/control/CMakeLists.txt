@@ -1,9 +1,12 @@
 avs_cc_library(NAME control
-  SRCS control_loop.cc loop_clock.cc
+  SRCS control_loop.cc loop_clock.cc stop_reason.cc
   HDRS control_loop.h control_types.h hardware_interface.h fake_hardware.h loop_timing.h loop_clock.h pose_history.h
-  DEPS avs::spsc_queue absl::status Threads::Threads)
+       stop_reason.h
+  DEPS avs::spsc_queue absl::status Threads::Threads
+  PRIVATE_DEPS absl::strings absl::str_format)
 
 avs_cc_test(NAME control_loop_test SRCS control_loop_test.cc DEPS avs::control)
+avs_cc_test(NAME stop_reason_test SRCS stop_reason_test.cc DEPS avs::control)
 avs_cc_test(NAME loop_timing_test SRCS loop_timing_test.cc DEPS avs::control)
 avs_cc_test(NAME loop_clock_test SRCS loop_clock_test.cc DEPS avs::control)
 avs_cc_test(NAME pose_history_test SRCS pose_history_test.cc DEPS avs::control Threads::Threads)

@@ -94,7 +94,7 @@ void ControlLoop::PointsToBase() noexcept {
   point_count_ = scan_point_count_;
 }
 
-double ControlLoop::FreeArcLength(double curvature) const noexcept {
+double ControlLoop::FreeArcLength(double curvature, int* blocker) const noexcept {
   // How far the robot can drive forward along the arc of `curvature` (1/m,
   // positive = left) from its current pose before any laser return enters the
   // circle of robot_radius_m + safety_margin_m around its centre. Closed form per
@@ -106,13 +106,17 @@ double ControlLoop::FreeArcLength(double curvature) const noexcept {
   const double keep = config_.robot_radius_m + config_.safety_margin_m;
   const double limit = config_.avoidance_horizon_m;
   double free = limit;
+  int limiting = -1;
   const bool left = curvature >= 0;
   const double k = std::abs(curvature);
   for (int i = 0; i < point_count_; ++i) {
     const double x = points_[i].x;
     const double y = left ? points_[i].y : -points_[i].y;  // mirror right turns onto left ones
     if (x * x + y * y < keep * keep) {
-      if (x > 0) return 0.0;
+      if (x > 0) {
+        if (blocker != nullptr) *blocker = i;
+        return 0.0;
+      }
       continue;
     }
     double s_hit;
@@ -132,8 +136,12 @@ double ControlLoop::FreeArcLength(double curvature) const noexcept {
       if (delta < 0) delta += 2 * kPi;
       s_hit = R * delta;
     }
-    free = std::min(free, s_hit);
+    if (s_hit < free) {
+      free = s_hit;
+      limiting = i;
+    }
   }
+  if (blocker != nullptr) *blocker = limiting;
   return std::max(0.0, free);
 }
 
@@ -178,15 +186,56 @@ void ControlLoop::Avoid(double v_des, double w_des, double* v, double* w) const 
   }
 }
 
-void ControlLoop::Finish(CommandOutcome outcome, double now_s) noexcept {
+void ControlLoop::Finish(CommandOutcome outcome, double now_s, const StopReason& reason) noexcept {
   if (!have_active_) return;
   CommandDone done;
   done.id = active_.id;
   done.outcome = outcome;
   done.stamp_s = now_s;
   done.pose_odom = pose_;
+  done.reason = reason;
+  if (reason.cause != StopCause::kNone) stops_[static_cast<int>(reason.cause)].fetch_add(1, std::memory_order_relaxed);
   done_->TryPush(done);  // a full queue only loses the report, never safety
   have_active_ = false;
+}
+
+double ControlLoop::LinkSilentWallS(double now_s) const noexcept {
+  return clock_->WallSeconds(now_s - link_->last_server_message_s.load(std::memory_order_relaxed));
+}
+
+StopReason ControlLoop::ReasonAt(StopCause cause, double now_s) const noexcept {
+  StopReason r;
+  r.cause = cause;
+  r.link_silent_wall_s = LinkSilentWallS(now_s);
+  r.scan_age_s = scan_received_s_ < -1e8 ? -1.0 : now_s - scan_received_s_;
+  r.time_scale = clock_->time_scale();
+  r.keep_m = config_.robot_radius_m + config_.safety_margin_m;
+  return r;
+}
+
+StopReason ControlLoop::BlockedReason(double now_s, double v_des, double w_des) const noexcept {
+  StopReason r = ReasonAt(StopCause::kBlocked, now_s);
+  r.value = now_s - blocked_since_s_;
+  r.limit = config_.blocked_timeout_s;
+  int blocker = -1;
+  r.free_path_m = FreeArcLength(v_des > 1e-3 ? w_des / v_des : 0.0, &blocker);
+  if (blocker >= 0 && r.free_path_m <= 0) {
+    // Already within the margin of something ahead: name the nearest such return.
+    double best = 1e18;
+    for (int i = 0; i < point_count_; ++i) {
+      const double d2 = points_[i].x * points_[i].x + points_[i].y * points_[i].y;
+      if (points_[i].x > 0 && d2 < best) {
+        best = d2;
+        blocker = i;
+      }
+    }
+  }
+  if (blocker >= 0) {
+    r.obstacle_found = true;
+    r.obstacle_x_m = points_[blocker].x;
+    r.obstacle_y_m = points_[blocker].y;
+  }
+  return r;
 }
 
 bool ControlLoop::Still() const noexcept { return std::abs(v_meas_) < 0.02 && std::abs(w_meas_) < 0.05; }
@@ -293,7 +342,12 @@ void ControlLoop::ProcessView(double now_s, double* v, double* w) noexcept {
     return;
   }
   if (now_s - view_arrived_s_ > config_.view_timeout_s) {
-    Finish(CommandOutcome::kTimedOut, now_s);
+    StopReason r =
+        ReasonAt(view_phase_ == ViewPhase::kCapture ? StopCause::kViewNoAnswer : StopCause::kViewNotSettled, now_s);
+    r.value = now_s - view_arrived_s_;
+    r.limit = config_.view_timeout_s;
+    r.code = (Still() ? kViewBaseStill : 0U) | (PanTiltReady() ? kViewPanTiltReady : 0U);
+    Finish(CommandOutcome::kTimedOut, now_s, r);
     return;
   }
   if (view_phase_ == ViewPhase::kCapture) return;  // holding still until CaptureDone
@@ -304,7 +358,7 @@ void ControlLoop::ProcessView(double now_s, double* v, double* w) noexcept {
   if (settled_since_s_ < 0) settled_since_s_ = now_s;
   if (now_s - settled_since_s_ < config_.view_settle_s) return;
   if (ports_.capture_requests == nullptr) {  // no camera (the link rejects such views)
-    Finish(CommandOutcome::kFailed, now_s);
+    Finish(CommandOutcome::kFailed, now_s, ReasonAt(StopCause::kViewNoCamera, now_s));
     return;
   }
   CaptureRequest request;
@@ -325,7 +379,11 @@ void ControlLoop::ReceiveCaptures(double now_s) noexcept {
     // Only the active view's answer counts: a preempted view's comes too late.
     if (have_active_ && active_.kind == CommandKind::kProcessView && view_phase_ == ViewPhase::kCapture &&
         capture_.command_id == active_.id) {
-      Finish(capture_.ok ? CommandOutcome::kSucceeded : CommandOutcome::kFailed, now_s);
+      if (capture_.ok) {
+        Finish(CommandOutcome::kSucceeded, now_s);
+      } else {
+        Finish(CommandOutcome::kFailed, now_s, ReasonAt(StopCause::kViewCaptureFailed, now_s));
+      }
     }
   }
 }
@@ -360,20 +418,22 @@ void ControlLoop::Step(double now_s) noexcept {
   double v_avoid = v, w_avoid = w;
   Avoid(v, w, &v_avoid, &w_avoid);
   const bool obstacle_stop = v > 0.02 && v_avoid < 0.02;
+  const double v_des = v, w_des = w;
   v = v_avoid;
   w = w_avoid;
   const bool moving_command =
       have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView);
   if (obstacle_stop && moving_command) {
     if (blocked_since_s_ < 0) blocked_since_s_ = now_s;
-    if (now_s - blocked_since_s_ > config_.blocked_timeout_s) Finish(CommandOutcome::kBlocked, now_s);
+    if (now_s - blocked_since_s_ > config_.blocked_timeout_s) {
+      Finish(CommandOutcome::kBlocked, now_s, BlockedReason(now_s, v_des, w_des));
+    }
   } else {
     blocked_since_s_ = -1;
   }
 
   // 5. Watchdogs. Link silence in wall seconds (LoopClock).
-  const double link_silent_s =
-      clock_->WallSeconds(now_s - link_->last_server_message_s.load(std::memory_order_relaxed));
+  const double link_silent_s = LinkSilentWallS(now_s);
   const bool link_timeout = link_silent_s > config_.link_timeout_s;
   const bool laser_stale = laser_ != nullptr && now_s - scan_received_s_ > config_.laser_timeout_s;
   // Before the first scan (the laser is still starting) the robot holds still
@@ -382,7 +442,8 @@ void ControlLoop::Step(double now_s) noexcept {
   const bool laser_starting = laser_ != nullptr && scan_received_s_ < -1e8 &&
                               now_s - first_cycle_s_ < config_.laser_startup_grace_s;
   const bool heartbeat_lost = feedback_.heartbeat_lost;
-  const bool fault = feedback_.fault || base_io == IoResult::kError;
+  const bool base_io_error = base_io == IoResult::kError;
+  const bool fault = feedback_.fault || base_io_error;
   const bool quick_stop = heartbeat_lost || fault;
   // A short link outage only pauses the path (the server's session resumes);
   // a long one, a stale laser or a drive fault ends it.
@@ -390,9 +451,50 @@ void ControlLoop::Step(double now_s) noexcept {
   if (link_timeout || laser_stale || quick_stop) {
     v = 0;
     w = 0;
+    const bool laser_abort = laser_stale && !laser_starting;
     if (have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView) &&
-        (link_lost || (laser_stale && !laser_starting) || quick_stop)) {
-      Finish(CommandOutcome::kAbortedSafety, now_s);
+        (link_lost || laser_abort || quick_stop)) {
+      // The cause: the drives first (they stop the robot hardest), then the
+      // laser, then the link; whatever else held this cycle goes in `also`.
+      const auto held = static_cast<uint16_t>(
+          (link_timeout ? kStopFlagLinkSilent : 0) | (link_lost ? kStopFlagLinkLost : 0) |
+          (laser_stale ? kStopFlagLaserStale : 0) | (heartbeat_lost ? kStopFlagHeartbeatLost : 0) |
+          (feedback_.fault ? kStopFlagDriveFault : 0) | (base_io_error ? kStopFlagBaseIoError : 0));
+      StopCause cause = StopCause::kLinkLost;
+      uint16_t covered = kStopFlagLinkSilent | kStopFlagLinkLost;
+      if (heartbeat_lost) {
+        cause = StopCause::kDriveHeartbeatLost;
+        covered = kStopFlagHeartbeatLost;
+      } else if (feedback_.fault) {
+        cause = StopCause::kDriveFault;
+        covered = kStopFlagDriveFault;
+      } else if (base_io_error) {
+        cause = StopCause::kBaseIoError;
+        covered = kStopFlagBaseIoError;
+      } else if (laser_abort) {
+        cause = scan_received_s_ < -1e8 ? StopCause::kLaserNoScan : StopCause::kLaserStale;
+        covered = kStopFlagLaserStale;
+      }
+      StopReason r = ReasonAt(cause, now_s);
+      r.also = static_cast<uint16_t>(held & ~covered);
+      r.code = feedback_.emcy_code;
+      switch (cause) {
+        case StopCause::kLinkLost:
+          r.value = link_silent_s;
+          r.limit = config_.link_abort_s;
+          break;
+        case StopCause::kLaserStale:
+          r.value = now_s - scan_received_s_;
+          r.limit = config_.laser_timeout_s;
+          break;
+        case StopCause::kLaserNoScan:
+          r.value = now_s - first_cycle_s_;
+          r.limit = config_.laser_startup_grace_s;
+          break;
+        default:
+          break;
+      }
+      Finish(CommandOutcome::kAbortedSafety, now_s, r);
     }
   }
   // Drives still coming up (no feedback yet, or not yet enabled): hold still,

@@ -25,6 +25,11 @@
 //    (the path resumes if the link returns within `link_abort_s`, else it aborts);
 //  - laser older than `laser_timeout_s` → stop;
 //  - drive heartbeat lost or drive fault → quick stop of every axis.
+//
+// Every command the loop ends BLOCKED, ABORTED_SAFETY, TIMED_OUT or FAILED
+// carries a StopReason in its CommandDone (which check fired and the figures
+// that decided it: numbers only, RT-safe); the link words it (DescribeStop)
+// into CommandResult.message. stops() counts them by cause.
 #pragma once
 
 #include <array>
@@ -121,6 +126,8 @@ class ControlLoop {
 
   const Pose2& pose_odom() const { return pose_; }
   uint64_t overruns() const { return overruns_.load(); }
+  // Commands ended with this cause so far (any thread).
+  uint64_t stops(StopCause cause) const { return stops_[static_cast<int>(cause)].load(std::memory_order_relaxed); }
   // How late each cycle of Run() woke against its deadline.
   LatencyHistogram::Summary wake_latency() const { return wake_latency_.Summarize(); }
 
@@ -139,10 +146,18 @@ class ControlLoop {
   bool PanTiltReady() const noexcept;
   void ScanToPoints() noexcept;
   void PointsToBase() noexcept;
-  double FreeArcLength(double curvature) const noexcept;
+  // `blocker` (may be null): index into points_ of the return that limits the
+  // arc, -1 if none does.
+  double FreeArcLength(double curvature, int* blocker = nullptr) const noexcept;
   double SafeSpeed(double free_m) const noexcept;
   void Avoid(double v_des, double w_des, double* v, double* w) const noexcept;
-  void Finish(CommandOutcome outcome, double now_s) noexcept;
+  void Finish(CommandOutcome outcome, double now_s, const StopReason& reason = {}) noexcept;
+  // A reason with the context every stop carries (link silence, scan age, time scale).
+  StopReason ReasonAt(StopCause cause, double now_s) const noexcept;
+  // Wall seconds since the server was last heard from (LoopClock).
+  double LinkSilentWallS(double now_s) const noexcept;
+  // BLOCKED: what limits the arc of the path follower's (v_des, w_des).
+  StopReason BlockedReason(double now_s, double v_des, double w_des) const noexcept;
   void Run();
 
   const ControlConfig config_;
@@ -191,6 +206,7 @@ class ControlLoop {
   WheelFeedback feedback_{};
   uint64_t cycles_ = 0;
   std::atomic<uint64_t> overruns_{0};
+  std::array<std::atomic<uint64_t>, kStopCauseCount> stops_{};
   LatencyHistogram wake_latency_;
   std::atomic<bool> running_{false};
   std::thread thread_;

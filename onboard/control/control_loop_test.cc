@@ -1,14 +1,19 @@
 #include "onboard/control/control_loop.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <functional>
 #include <optional>
 
 #include "onboard/control/fake_hardware.h"
+#include "onboard/control/stop_reason.h"
 
 namespace avs::onboard::control {
 namespace {
+
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
 
 struct Rig {
   ControlConfig config;
@@ -73,14 +78,25 @@ struct Rig {
     return std::nullopt;
   }
   // The perception answers the view `id`; the loop ends it with `outcome`.
-  void AnswerCapture(uint64_t id, bool ok, CommandOutcome outcome) {
-    ASSERT_TRUE(captured.TryPush({id, ok}));
+  CommandDone AnswerCapture(uint64_t id, bool ok, CommandOutcome outcome) {
+    EXPECT_TRUE(captured.TryPush({id, ok}));
     Step();
     CommandDone d;
-    ASSERT_TRUE(done.TryPop(&d));
+    EXPECT_TRUE(done.TryPop(&d));
     EXPECT_EQ(d.id, id);
     EXPECT_EQ(d.outcome, outcome);
+    return d;
   }
+  // Steps until a command ends (at most `seconds`).
+  std::optional<CommandDone> RunUntilDone(double seconds, bool link_alive = true) {
+    CommandDone d;
+    for (int i = 0; i < static_cast<int>(seconds * config.rate_hz); ++i) {
+      Step(link_alive);
+      if (done.TryPop(&d)) return d;
+    }
+    return std::nullopt;
+  }
+  double period() const { return 1.0 / config.rate_hz; }
   double ForwardSpeed() const {
     return 0.5 * (base.commanded_left + base.commanded_right) * config.wheel_radius_m;
   }
@@ -240,9 +256,12 @@ TEST(ControlLoopTest, NewCommandPreemptsTheOld) {
   ASSERT_TRUE(rig.done.TryPop(&first));
   EXPECT_EQ(first.id, 1u);
   EXPECT_EQ(first.outcome, CommandOutcome::kPreempted);
+  EXPECT_EQ(first.reason.cause, StopCause::kNone);
+  EXPECT_EQ(DescribeStop(first.reason), "");
   ASSERT_TRUE(rig.done.TryPop(&second));
   EXPECT_EQ(second.id, 2u);
   EXPECT_EQ(second.outcome, CommandOutcome::kSucceeded);
+  EXPECT_EQ(second.reason.cause, StopCause::kNone);
   EXPECT_EQ(rig.ForwardSpeed(), 0.0);
 }
 
@@ -321,7 +340,8 @@ TEST(ProcessViewTest, APerceptionFailureEndsFailedAndSilenceEndsTimedOut) {
   Rig rig;
   rig.ViewAt(0.5, 0.0, 0.0, 0.0, 0.0);
   ASSERT_TRUE(rig.RunUntilCapture(10.0));
-  rig.AnswerCapture(1, false, CommandOutcome::kFailed);
+  const CommandDone failed = rig.AnswerCapture(1, false, CommandOutcome::kFailed);
+  EXPECT_EQ(failed.reason.cause, StopCause::kViewCaptureFailed);
   CommandDone done;
 
   rig.ViewAt(0.5, 0.0, 0.0, 0.0, 0.0, 2);
@@ -332,6 +352,12 @@ TEST(ProcessViewTest, APerceptionFailureEndsFailedAndSilenceEndsTimedOut) {
   ASSERT_TRUE(rig.done.TryPop(&done));
   EXPECT_EQ(done.id, 2u);
   EXPECT_EQ(done.outcome, CommandOutcome::kTimedOut);
+  // Captured, so the perception is what it waited for; the figures are the loop's.
+  EXPECT_EQ(done.reason.cause, StopCause::kViewNoAnswer);
+  EXPECT_DOUBLE_EQ(done.reason.limit, rig.config.view_timeout_s);
+  EXPECT_GT(done.reason.value, rig.config.view_timeout_s);
+  EXPECT_LE(done.reason.value, rig.config.view_timeout_s + rig.period() + 1e-9);
+  EXPECT_THAT(DescribeStop(done.reason), HasSubstr("no answer from the perception 10."));
 }
 
 TEST(ProcessViewTest, ANewerCommandPreemptsItInEveryPhase) {
@@ -379,6 +405,7 @@ TEST(ProcessViewTest, LinkLossAndDriveFaultsAbortIt) {
     CommandDone done;
     ASSERT_TRUE(rig.done.TryPop(&done));
     EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+    EXPECT_EQ(done.reason.cause, StopCause::kLinkLost);
   }
   {
     Rig rig;
@@ -389,6 +416,7 @@ TEST(ProcessViewTest, LinkLossAndDriveFaultsAbortIt) {
     CommandDone done;
     ASSERT_TRUE(rig.done.TryPop(&done));
     EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+    EXPECT_EQ(done.reason.cause, StopCause::kDriveHeartbeatLost);
     EXPECT_TRUE(rig.base.quick_stop);
   }
 }
@@ -409,6 +437,7 @@ TEST(ProcessViewTest, ObstacleAvoidanceStaysActiveOnTheWayToAView) {
   }
   ASSERT_TRUE(finished);
   EXPECT_EQ(done.outcome, CommandOutcome::kBlocked);
+  EXPECT_EQ(done.reason.cause, StopCause::kBlocked);
   EXPECT_GE(closest, rig.config.robot_radius_m + rig.config.safety_margin_m - 0.01);
   CaptureRequest r;
   EXPECT_FALSE(rig.captures.TryPop(&r));
@@ -459,6 +488,190 @@ TEST(ControlLoopTest, LinkWatchdogCountsWallSecondsUnderATimeScale) {
   EXPECT_GT(rig.ForwardSpeed(), 0.1);
   rig.Run(2.0, /*link_alive=*/false);
   EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+}
+
+// --- Why a command stopped (StopReason) -----------------------------------
+
+TEST(StopReasonTest, AStaleLaserAbortsAPathSayingHowOldTheLastScanWas) {
+  Rig rig([](ControlConfig* c) { c->laser_timeout_s = 0.3; });
+  rig.FollowTo(10.0, 0.0);
+  rig.Run(2);
+  ASSERT_GT(rig.ForwardSpeed(), 0.1);
+  const double last_scan_s = rig.t;
+  rig.laser.publishing = false;
+  const std::optional<CommandDone> done = rig.RunUntilDone(2.0);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->outcome, CommandOutcome::kAbortedSafety);
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+  const StopReason& r = done->reason;
+  EXPECT_EQ(r.cause, StopCause::kLaserStale);
+  EXPECT_DOUBLE_EQ(r.limit, 0.3);
+  EXPECT_NEAR(r.value, done->stamp_s - last_scan_s, 1e-9);
+  EXPECT_GT(r.value, 0.3);
+  EXPECT_LE(r.value, 0.3 + rig.period() + 1e-9) << "stopped in the first cycle past the limit";
+  EXPECT_EQ(r.also, 0) << "the link was alive, the drives fine";
+  EXPECT_THAT(DescribeStop(r), MatchesRegex("laser stale: last scan 0\\.3[01]? s ago \\(limit 0\\.3 s\\)"));
+  EXPECT_EQ(rig.loop->stops(StopCause::kLaserStale), 1u);
+  EXPECT_EQ(rig.loop->stops(StopCause::kLinkLost), 0u);
+}
+
+TEST(StopReasonTest, UnderATimeScaleTheLaserAgeIsLoopTimeAndTheTextGivesTheWallTimeToo) {
+  // At time scale 3 the 0.5 s limit is 0.17 s of wall time: the figure a
+  // starved laser thread has to beat.
+  LoopClock fast(3.0);
+  Rig rig;
+  rig.loop->SetClock(&fast);
+  rig.FollowTo(10.0, 0.0);
+  rig.Run(2);
+  rig.laser.publishing = false;
+  const std::optional<CommandDone> done = rig.RunUntilDone(2.0);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->reason.cause, StopCause::kLaserStale);
+  EXPECT_GT(done->reason.value, rig.config.laser_timeout_s);
+  EXPECT_DOUBLE_EQ(done->reason.time_scale, 3.0);
+  EXPECT_THAT(
+      DescribeStop(done->reason),
+      MatchesRegex("laser stale: last scan 0\\.5[01]? s ago \\(limit 0\\.5 s; 0\\.17 s wall at time scale 3\\.0\\)"));
+}
+
+TEST(StopReasonTest, ALaserThatNeverDeliversEndsTheCommandAfterTheGrace) {
+  Rig rig([](ControlConfig* c) { c->laser_startup_grace_s = 1.0; });
+  rig.laser.publishing = false;
+  rig.FollowTo(2.0, 0.0);
+  const std::optional<CommandDone> done = rig.RunUntilDone(3.0);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->outcome, CommandOutcome::kAbortedSafety);
+  EXPECT_EQ(done->reason.cause, StopCause::kLaserNoScan);
+  EXPECT_DOUBLE_EQ(done->reason.limit, 1.0);
+  EXPECT_GE(done->reason.value, 1.0 - 1e-9);
+  EXPECT_LE(done->reason.value, 1.0 + rig.period() + 1e-9);
+  EXPECT_LT(done->reason.scan_age_s, 0) << "no scan ever";
+  EXPECT_THAT(DescribeStop(done->reason), HasSubstr("laser: no scan in the 1.0"));
+}
+
+TEST(StopReasonTest, LinkLossAbortsAPathSayingHowLongTheServerWasSilentInWallSeconds) {
+  for (double scale : {1.0, 4.0}) {
+    LoopClock clock(scale);
+    Rig rig;
+    rig.loop->SetClock(&clock);
+    rig.FollowTo(50.0, 0.0);
+    rig.Run(1.0);
+    const double last_heard_s = rig.t;
+    const std::optional<CommandDone> done = rig.RunUntilDone(20.0, /*link_alive=*/false);
+    ASSERT_TRUE(done) << scale;
+    EXPECT_EQ(done->outcome, CommandOutcome::kAbortedSafety);
+    const StopReason& r = done->reason;
+    EXPECT_EQ(r.cause, StopCause::kLinkLost) << scale;
+    EXPECT_DOUBLE_EQ(r.limit, rig.config.link_abort_s);
+    EXPECT_NEAR(r.value, (done->stamp_s - last_heard_s) / scale, 1e-9) << "wall seconds, time scale " << scale;
+    EXPECT_GT(r.value, rig.config.link_abort_s);
+    EXPECT_LE(r.value, rig.config.link_abort_s + rig.period() / scale + 1e-9);
+    EXPECT_EQ(r.also, 0) << "a silent link is the cause, not an extra";
+    EXPECT_THAT(DescribeStop(r), MatchesRegex("link lost: server silent 2\\.0[0-9]? s wall \\(abort after 2\\.0 s\\)"));
+    EXPECT_EQ(rig.loop->stops(StopCause::kLinkLost), 1u);
+  }
+}
+
+TEST(StopReasonTest, DriveHeartbeatLossFaultsAndBusErrorsAbortAPathEachNamed) {
+  struct Case {
+    const char* name;
+    std::function<void(FakeBase*)> inject;
+    StopCause cause;
+    const char* text;
+  };
+  const std::vector<Case> cases = {
+      {"heartbeat", [](FakeBase* b) { b->feedback.heartbeat_lost = true; }, StopCause::kDriveHeartbeatLost,
+       "drive heartbeat lost (an axis silent beyond drives.heartbeat_timeout_s)"},
+      {"fault with EMCY",
+       [](FakeBase* b) {
+         b->feedback.fault = true;
+         b->feedback.emcy_code = 0x7500;
+       },
+       StopCause::kDriveFault, "drive fault: EMCY 0x7500"},
+      {"fault without EMCY", [](FakeBase* b) { b->feedback.fault = true; }, StopCause::kDriveFault,
+       "drive fault (no EMCY code reported)"},
+      {"bus error", [](FakeBase* b) { b->io_error = true; }, StopCause::kBaseIoError,
+       "base IO error: reading the drives failed (bus error)"},
+  };
+  for (const Case& c : cases) {
+    Rig rig;
+    rig.FollowTo(10.0, 0.0);
+    rig.Run(2);
+    ASSERT_GT(rig.ForwardSpeed(), 0.1) << c.name;
+    c.inject(&rig.base);
+    rig.Step();
+    CommandDone done;
+    ASSERT_TRUE(rig.done.TryPop(&done)) << c.name << ": in the same cycle";
+    EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety) << c.name;
+    EXPECT_EQ(done.reason.cause, c.cause) << c.name;
+    EXPECT_EQ(DescribeStop(done.reason), c.text) << c.name;
+    EXPECT_TRUE(rig.base.quick_stop) << c.name;
+    EXPECT_EQ(rig.loop->stops(c.cause), 1u) << c.name;
+  }
+}
+
+TEST(StopReasonTest, WhatElseHeldInTheSameCycleIsListed) {
+  // Laser and link go quiet together: the laser trips its 0.5 s first; the
+  // link, silent as long, is past its 0.25 s pause but not its abort.
+  Rig rig;
+  rig.FollowTo(10.0, 0.0);
+  rig.Run(2);
+  rig.laser.publishing = false;
+  const std::optional<CommandDone> done = rig.RunUntilDone(1.0, /*link_alive=*/false);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->reason.cause, StopCause::kLaserStale);
+  EXPECT_EQ(done->reason.also, kStopFlagLinkSilent);
+  EXPECT_NEAR(done->reason.link_silent_wall_s, done->reason.value, 1e-9);
+  EXPECT_THAT(
+      DescribeStop(done->reason),
+      MatchesRegex("laser stale: last scan 0\\.5[01]? s ago \\(limit 0\\.5 s\\); also: link silent 0\\.5[01]? s wall"));
+}
+
+TEST(StopReasonTest, BlockedSaysWhatIsInTheWayAndHowFar) {
+  Rig rig([](ControlConfig* c) { c->blocked_timeout_s = 2.0; });
+  rig.FollowTo(5.0, 0.0);
+  std::optional<CommandDone> done;
+  for (int i = 0; i < 3000 && !done; ++i) {
+    rig.laser.SetScene(rig.loop->pose_odom(), 1.5, {});
+    rig.Step();
+    CommandDone d;
+    if (rig.done.TryPop(&d)) done = d;
+  }
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->outcome, CommandOutcome::kBlocked);
+  const StopReason& r = done->reason;
+  EXPECT_EQ(r.cause, StopCause::kBlocked);
+  EXPECT_DOUBLE_EQ(r.limit, 2.0);
+  EXPECT_GT(r.value, 2.0);
+  EXPECT_LE(r.value, 2.0 + rig.period() + 1e-9);
+  // The wall straight ahead, where the robot stopped: at the margin's edge.
+  const double keep = rig.config.robot_radius_m + rig.config.safety_margin_m;
+  ASSERT_TRUE(r.obstacle_found);
+  EXPECT_NEAR(r.obstacle_x_m, 1.5 - rig.loop->pose_odom().x, 0.02);
+  EXPECT_NEAR(r.obstacle_y_m, 0.0, 0.1);
+  EXPECT_GE(std::hypot(r.obstacle_x_m, r.obstacle_y_m), keep - 0.01);
+  EXPECT_LT(std::hypot(r.obstacle_x_m, r.obstacle_y_m), keep + 0.15);
+  EXPECT_LT(r.free_path_m, 0.05);
+  EXPECT_DOUBLE_EQ(r.keep_m, keep);
+  EXPECT_THAT(DescribeStop(r),
+              MatchesRegex("blocked 2\\.0[01]? s \\(limit 2\\.0 s\\): laser return 0\\.[456][0-9]? m "
+                           "from the robot's centre at [-+][0-9]+ deg \\(radius \\+ margin 0\\.45 m\\), "
+                           "0\\.[0-9]+ m free along the path"));
+  EXPECT_EQ(rig.loop->stops(StopCause::kBlocked), 1u);
+}
+
+TEST(StopReasonTest, AViewThatNeverSettlesSaysWhatItWaitedFor) {
+  // The pan-tilt unit cannot reach the view's pan in time: the view times out
+  // in the settle phase with the base still and the unit not in position.
+  Rig rig([](ControlConfig* c) { c->view_timeout_s = 2.0; });
+  rig.pan_tilt.speed_radps = 0.1;
+  rig.ViewAt(0.0, 0.0, 0.0, 1.0, 0.0);
+  const std::optional<CommandDone> done = rig.RunUntilDone(5.0);
+  ASSERT_TRUE(done);
+  EXPECT_EQ(done->outcome, CommandOutcome::kTimedOut);
+  EXPECT_EQ(done->reason.cause, StopCause::kViewNotSettled);
+  EXPECT_EQ(done->reason.code, kViewBaseStill);
+  EXPECT_THAT(DescribeStop(done->reason), HasSubstr("(limit 2.0 s): base still: yes, pan-tilt in position: no"));
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ class FakeBase : public BaseInterface {
   absl::Status Activate() override { return absl::OkStatus(); }
   IoResult Read(double, double period_s, WheelFeedback* out) noexcept override {
     if (booting) return IoResult::kNoData;  // drives not heard from yet
+    if (io_error) return IoResult::kError;  // the bus failed: no new feedback
     feedback.left_rad += commanded_left * period_s;
     feedback.right_rad += commanded_right * period_s;
     feedback.left_radps = commanded_left;
@@ -39,6 +40,7 @@ class FakeBase : public BaseInterface {
   double commanded_left = 0, commanded_right = 0;
   bool quick_stop = false;
   bool booting = false;
+  bool io_error = false;
   int writes = 0;
 };
 

@@ -12,6 +12,7 @@
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "onboard/common/proto_checks.h"
+#include "onboard/control/stop_reason.h"
 
 namespace avs::onboard::link {
 namespace {
@@ -41,6 +42,15 @@ avs::v1::CommandOutcome ToProto(control::CommandOutcome o) {
     case control::CommandOutcome::kFailed: return avs::v1::COMMAND_OUTCOME_FAILED;
   }
   return avs::v1::COMMAND_OUTCOME_UNSPECIFIED;
+}
+
+void CommandDoneToProto(const control::CommandDone& done, avs::v1::CommandResult* result) {
+  result->set_command_id(done.id);
+  result->set_outcome(ToProto(done.outcome));
+  result->mutable_final_pose_odom()->set_x(done.pose_odom.x);
+  result->mutable_final_pose_odom()->set_y(done.pose_odom.y);
+  result->mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
+  result->set_message(control::DescribeStop(done.reason));
 }
 
 RobotLinkClient::RobotLinkClient(LinkConfig config, avs::v1::Hello hello, LinkCapabilities capabilities,
@@ -96,7 +106,7 @@ void RobotLinkClient::Publish(avs::v1::Telemetry telemetry) {
   }
 }
 
-void RobotLinkClient::DrainLoop(std::deque<avs::v1::ConnectRequest>* out) {
+void RobotLinkClient::DrainLoop() {
   control::StatusSample sample;
   while (status_->TryPop(&sample)) {
     if (sample.stamp_s - last_telemetry_s_ >= 1.0 / config_.telemetry_rate_hz - 1e-3) {
@@ -128,26 +138,30 @@ void RobotLinkClient::DrainLoop(std::deque<avs::v1::ConnectRequest>* out) {
       Publish(std::move(t));
     }
   }
-  if (out == nullptr) return;
   control::CommandDone done;
   while (from_loop_->TryPop(&done)) {
     avs::v1::ConnectRequest m;
     auto* result = m.mutable_command_result();
     *result->mutable_header()->mutable_stamp() = RobotStamp(done.stamp_s);
-    result->set_command_id(done.id);
-    result->set_outcome(ToProto(done.outcome));
-    result->mutable_final_pose_odom()->set_x(done.pose_odom.x);
-    result->mutable_final_pose_odom()->set_y(done.pose_odom.y);
-    result->mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
+    CommandDoneToProto(done, result);
     if (view_results_ != nullptr) {
       std::optional<ViewOutcome> view = view_results_->Take(done.id);
       if (view && done.outcome == control::CommandOutcome::kSucceeded) {
         for (avs::v1::Detection& d : view->detections) *result->add_detections() = std::move(d);
       }
-      if (view && done.outcome == control::CommandOutcome::kFailed) result->set_message(view->error);
+      // The perception's own words are more specific than the loop's.
+      if (view && done.outcome == control::CommandOutcome::kFailed && !view->error.empty()) {
+        result->set_message(view->error);
+      }
+    }
+    if (!result->message().empty()) {
+      std::string outcome = avs::v1::CommandOutcome_Name(result->outcome());
+      if (outcome.rfind("COMMAND_OUTCOME_", 0) == 0) outcome.erase(0, 16);
+      std::fprintf(stderr, "avs-onboard: command %llu %s: %s\n", static_cast<unsigned long long>(done.id),
+                   outcome.c_str(), result->message().c_str());
     }
     Record(recorder::kResultTopic, *result);
-    out->push_back(std::move(m));
+    unsent_results_.push_back(std::move(m));
   }
 }
 
@@ -374,7 +388,7 @@ void RobotLinkClient::Session(avs::v1::RobotLink::Stub* stub) {
     // bounded batch of telemetry, so a backlog never holds an ack back for long.
     std::deque<avs::v1::ConnectRequest> out;
     for (const auto& message : received) HandleServerMessage(message, &out);
-    DrainLoop(&unsent_results_);
+    DrainLoop();
     const double now = ControlLoop::Now();  // wall
     if (now >= next_heartbeat) {
       next_heartbeat = now + config_.heartbeat_period_s;
@@ -460,7 +474,7 @@ void RobotLinkClient::Run() {
     const double delay = backoff * (0.8 + 0.4 * (jitter() % 1000) / 1000.0);
     const double until = ControlLoop::Now() + delay;
     while (running_ && ControlLoop::Now() < until) {
-      DrainLoop(nullptr);
+      DrainLoop();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     backoff = std::min(backoff * 2, config_.reconnect_max_s);

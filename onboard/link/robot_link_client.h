@@ -15,6 +15,10 @@
 // the unit's limits are REJECTED_INVALID; no labels means every label the
 // detector knows. Its CommandResult carries the view's detections (ViewResults).
 //
+// A command the loop ends other than SUCCEEDED or PREEMPTED carries its reason
+// (which watchdog or check, with figures) in CommandResult.message; the client
+// logs it once to stderr when the loop reports it, connected or not.
+//
 // Time: message stamps are on the robot clock of the LoopClock (SetClock), so
 // in simulation they are simulated time; the link's own timing (heartbeats,
 // server silence, reconnect backoff, command age) is wall-clock seconds.
@@ -72,6 +76,11 @@ struct LinkStats {
 control::Pose2 MapToOdom(const control::Pose2& odom_in_map, double x, double y, double yaw);
 // The loop's command outcome as the protocol's.
 avs::v1::CommandOutcome ToProto(control::CommandOutcome outcome);
+// A finished command as the protocol's CommandResult: id, outcome, final pose
+// and, when the loop said why it ended (BLOCKED, ABORTED_SAFETY, TIMED_OUT,
+// FAILED), control::DescribeStop's words in `message`. Header stamp and
+// detections are the caller's. Not RT-safe.
+void CommandDoneToProto(const control::CommandDone& done, avs::v1::CommandResult* result);
 
 // Actions this robot can execute; others are acknowledged UNSUPPORTED.
 struct LinkCapabilities {
@@ -124,7 +133,9 @@ class RobotLinkClient {
   avs::v1::AckStatus Validate(const avs::v1::Command& command, control::ControlCommand* converted);
   avs::v1::AckStatus ConvertProcessView(const avs::v1::ProcessView& view, control::ControlCommand* converted) const;
   bool PanTiltWithinLimits(double pan_rad, double tilt_rad) const;
-  void DrainLoop(std::deque<avs::v1::ConnectRequest>* out);
+  // Status samples into telemetry; finished commands into unsent_results_,
+  // logging each one the loop stopped (connected or not).
+  void DrainLoop();
   // Writes up to kTelemetryPerWrite buffered telemetry messages; false if the stream
   // broke (the unwritten ones are back in the buffer, in order).
   bool WriteTelemetryBatch(grpc::ClientReaderWriter<avs::v1::ConnectRequest, avs::v1::ConnectResponse>* stream,

@@ -353,12 +353,8 @@ void BenchRobot::Step(const TelemetrySink& sink) {
   control::CommandDone done;
   while (done_.TryPop(&done)) {
     avs::v1::CommandResult r;
+    onboard::link::CommandDoneToProto(done, &r);  // id, outcome, final pose and why it stopped
     *r.mutable_header()->mutable_stamp() = sim_telemetry::Stamp(options_.robot_clock_t0_s + done.stamp_s);
-    r.set_command_id(done.id);
-    r.set_outcome(onboard::link::ToProto(done.outcome));
-    r.mutable_final_pose_odom()->set_x(done.pose_odom.x);
-    r.mutable_final_pose_odom()->set_y(done.pose_odom.y);
-    r.mutable_final_pose_odom()->set_yaw(done.pose_odom.yaw);
     auto it = view_detections_.find(done.id);
     if (it != view_detections_.end()) {
       if (done.outcome == control::CommandOutcome::kSucceeded) {
