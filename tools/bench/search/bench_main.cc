@@ -1,7 +1,9 @@
 // avs-bench: whole object searches in-process on simulated time (DESIGN.md §7,
 // §8) — methods × worlds × targets × start poses × placements × map modes, in
 // parallel, the same episodes for every method — writing one JSON line per
-// trial and a summary (JSON and markdown).
+// trial and a summary (JSON and markdown). Worlds are shipped or given files
+// (--worlds) and office floors generated in-process (--generated, the
+// generalisation preset), each written to OUT/worlds/NAME.yaml.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,7 +18,9 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "onboard/common/flags.h"
 #include "opencv2/core.hpp"
@@ -27,18 +31,21 @@
 #include "tools/bench/search/profile.h"
 #include "tools/bench/search/summary.h"
 #include "tools/sim/world/world_file.h"
+#include "tools/sim/worldgen/worldgen.h"
 
 namespace avs::bench {
 namespace {
 
 constexpr int kBadUsage = 2;
 
+namespace wg = sim::worldgen;
 
 struct Preset {
   std::string methods, worlds, targets;
   int64_t starts = 1, placements = 1;
   double time_limit_s = 1800;
   std::string map_modes = "unknown";
+  int64_t generated = 0;  // generated worlds (--generated)
 };
 
 const std::map<std::string, Preset>& Presets() {
@@ -51,6 +58,15 @@ const std::map<std::string, Preset>& Presets() {
       // mode, with an unknown and with a known map (Fig. 9's two cases).
       {"paper",
        {"informed,uninformed,frontier,oracle", "cas_floor", "cereal_box,stapler,mug", 1, 12, 3600, "unknown,known"}},
+      // Generalisation: 20 generated floors (seeds 1..20, 8..16 rooms, the three
+      // layouts in turn), one placement of each target, unknown map. The floors
+      // cover 191-518 m^2 against cas_floor's 396 m^2, so the paper preset's
+      // 3600 s scales by the largest floor's area over cas_floor's (x 1.31, 4710 s),
+      // rounded up to 4800 s: the uninformed baseline, whose time grows with the
+      // floor it covers (paper §VIII-B: 36.4 min mean on cas_floor), keeps the
+      // same headroom.
+      {"generalisation",
+       {"informed,uninformed,frontier,oracle", "", "cereal_box,stapler,mug", 1, 1, 4800, "unknown", 20}},
   };
   return presets;
 }
@@ -66,6 +82,75 @@ std::vector<std::string> SplitList(const std::string& list) {
 int Usage(const std::string& message) {
   std::cerr << "avs-bench: " << message << "\n";
   return kBadUsage;
+}
+
+std::string PresetNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, preset] : Presets()) names.push_back(name);
+  return absl::StrJoin(names, ", ");
+}
+
+// "MIN..MAX" or "K" (= K..K). False if it is neither.
+bool ParseRoomRange(const std::string& text, int* min_rooms, int* max_rooms) {
+  const std::vector<std::string> parts = absl::StrSplit(text, "..");
+  if (parts.size() > 2 || !absl::SimpleAtoi(parts[0], min_rooms)) return false;
+  return parts.size() == 1 ? (*max_rooms = *min_rooms, true) : absl::SimpleAtoi(parts[1], max_rooms);
+}
+
+double FloorAreaM2(const sim::World& world) {
+  double area = 0;
+  for (const sim::Room& r : world.rooms()) area += r.area_m2;
+  return area;
+}
+
+int NonCorridorRooms(const sim::World& world) {
+  return static_cast<int>(std::count_if(world.rooms().begin(), world.rooms().end(), [](const sim::Room& r) {
+    return r.category != sim::RoomCategory::kCorridor;
+  }));
+}
+
+// The worlds for summary.md: how many, and one row each with where it came from.
+std::string WorldsMarkdown(const std::vector<WorldEntry>& worlds, int generated, const std::string& worlds_dir) {
+  std::string md = absl::StrFormat("Worlds: %d (%d named, %d generated", static_cast<int>(worlds.size()),
+                                   static_cast<int>(worlds.size()) - generated, generated);
+  if (generated > 0) md += " into " + worlds_dir + "/NAME.yaml, rerun one with --worlds that file";
+  md += ").\n\n| world | rooms | floor m² | source |\n|---|---|---|---|\n";
+  for (const WorldEntry& w : worlds) {
+    md += absl::StrFormat("| %s | %d | %.0f | `%s` |\n", w.name, NonCorridorRooms(*w.world), FloorAreaM2(*w.world),
+                          w.source);
+  }
+  return md;
+}
+
+std::string WorldsJson(const std::vector<WorldEntry>& worlds) {
+  std::vector<std::string> items;
+  for (const WorldEntry& w : worlds) {
+    items.push_back(JsonObject()
+                        .Str("name", w.name)
+                        .Int("rooms", NonCorridorRooms(*w.world))
+                        .Num("floor_m2", FloorAreaM2(*w.world))
+                        .Str("source", w.source)
+                        .str());
+  }
+  return JsonArray(items);
+}
+
+std::string SkippedText(const SkippedEpisodes& s) {
+  return absl::StrFormat("%s in %s: %d episode%s skipped (%s)", s.target, s.world, s.episodes,
+                         s.episodes == 1 ? "" : "s", s.reason);
+}
+
+std::string SkippedJson(const std::vector<SkippedEpisodes>& skipped) {
+  std::vector<std::string> items;
+  for (const SkippedEpisodes& s : skipped) {
+    items.push_back(JsonObject()
+                        .Str("world", s.world)
+                        .Str("target", s.target)
+                        .Int("episodes", s.episodes)
+                        .Str("reason", s.reason)
+                        .str());
+  }
+  return JsonArray(items);
 }
 
 std::string Now(double t_s) { return absl::StrFormat("%7.1f s", t_s); }
@@ -115,8 +200,11 @@ bool WriteFigures(const std::vector<TrialResult>& results, const std::vector<Gro
       ok = false;
     }
   };
-  std::string worlds;
-  for (const WorldEntry& w : spec.worlds) worlds += (worlds.empty() ? "" : ", ") + w.name;
+  std::string worlds = absl::StrCat(spec.worlds.size(), " worlds");
+  if (spec.worlds.size() <= 3) {
+    worlds.clear();
+    for (const WorldEntry& w : spec.worlds) worlds += (worlds.empty() ? "" : ", ") + w.name;
+  }
   report(WriteSummaryBars(groups, absl::StrCat("avs-bench ", preset, ": ", worlds), out_dir + "/bars"),
          out_dir + "/bars");
   for (const WorldEntry& w : spec.worlds) {
@@ -154,8 +242,13 @@ int Run(int argc, char** argv) {
   double costmap_radius_m = offboard::mapping::CostmapOptions{}.robot_radius_m;
   double place_map_period_s = offboard::world_model::WorldModelOptions{}.place_map_period_s;
   bool verbose = false, dry_run = false, plots = true;
+  const GeneratedWorldsOptions generated_defaults;
+  int64_t generated = 0, generated_seed = static_cast<int64_t>(generated_defaults.seed);
+  std::string generated_rooms = absl::StrCat(generated_defaults.min_rooms, "..", generated_defaults.max_rooms);
+  std::string generated_layouts = "double_loaded,l_shaped,two_corridors_lobby";
+  double generated_closed_doors = generated_defaults.closed_door_fraction;
   common::FlagParser flags(
-      "avs-bench", "avs-bench [--preset quick|paper] [flags]",
+      "avs-bench", "avs-bench [--preset quick|paper|generalisation] [flags]",
       "Runs whole object searches in-process on simulated time: the robot's control loop, CAN drives,\n"
       "laser, cameras and ORB detector; the server's world model, semantics, planner and executive. Trials\n"
       "are methods x worlds x targets x start poses x placements x map modes; every method runs the same\n"
@@ -165,12 +258,36 @@ int Run(int argc, char** argv) {
       "PNG into --out: bars (mean trajectory length and search time with 95% intervals per method and map mode)\n"
       "and trajectories (one episode's true paths per method over the floor plan; trajectories_WORLD with\n"
       "several worlds). Flags given override the preset's. Exit codes: 0 ok, 1 a trial could not run or a\n"
-      "figure could not be written, 2 bad usage, config or world.");
-  flags.AddString("preset", &preset_name, "quick (three_rooms, one cereal-box episode per method) | paper (cas_floor, "
-                                          "3 targets x 12 placements = 36 trials per method)");
+      "figure could not be written, 2 bad usage, config or world.\n"
+      "Generated worlds (--generated N; the generalisation preset: 20): office floors made in-process by\n"
+      "tools/sim/worldgen. World i = 0..N-1 has seed --generated-seed + i, layout i of --generated-layouts (in\n"
+      "turn), MIN + floor(frac(i x 0.618...) x (MAX - MIN + 1)) rooms of --generated-rooms MIN..MAX (the\n"
+      "golden-ratio sequence: spread over the range, and world i is the same whatever N), the generator's\n"
+      "default category mix (from 2 rooms always a kitchen and an office) and name gen_LAYOUT_kROOMS_sSEED.\n"
+      "They join the --worlds list, or replace the preset's worlds when --worlds is not given. Each is written\n"
+      "to OUT/worlds/NAME.yaml (with --dry-run too), its header holding the avs-worldgen command that\n"
+      "regenerates it; --worlds OUT/worlds/NAME.yaml reruns its trials (same name, so the same episodes and\n"
+      "known map). A target that cannot be placed in a world (no kitchen: no cereal box) skips those\n"
+      "episodes with a note.");
+  flags.AddString("preset", &preset_name,
+                  "quick (three_rooms, one cereal-box episode per method) | paper (cas_floor, 3 targets x 12 "
+                  "placements = 36 trials per method and map mode, unknown and known map) | generalisation (20 "
+                  "generated worlds x 3 targets x 1 placement = 60 trials per method, unknown map, 4800 s limit)");
   flags.AddString("methods", &methods,
                   "comma-separated: " + MethodNames() + " (oracle: the shortest path to a view of the target, the lower bound)");
   flags.AddString("worlds", &worlds, "comma-separated world names (tools/sim/worlds/NAME.yaml) or .yaml paths");
+  flags.AddInt("generated", &generated,
+               absl::StrCat("generated worlds to add, 0-", kMaxGeneratedWorlds, " (see above; generalisation: 20)"));
+  flags.AddInt("generated-seed", &generated_seed, "seed of generated world 0; world i has this + i");
+  flags.AddString("generated-rooms", &generated_rooms,
+                  absl::StrCat("rooms of the generated worlds (besides corridors and lobby): MIN..MAX or K, ",
+                               kMinGeneratedRooms, "-", wg::kMaxRooms));
+  flags.AddString("generated-layouts", &generated_layouts,
+                  "comma-separated layouts the generated worlds take in turn: double_loaded, l_shaped, "
+                  "two_corridors_lobby");
+  flags.AddDouble("generated-closed-doors", &generated_closed_doors,
+                  "fraction of the generated rooms' doors that are closed, 0-1 (rooms behind them are unreachable "
+                  "and a target placed there cannot be found, as the kitchen of the paper's Fig. 11 c)");
   flags.AddString("targets", &targets, "comma-separated target labels: cereal_box, stapler, mug");
   flags.AddInt("starts", &starts, "start poses per world (the first is the world's robot.start)");
   flags.AddInt("placements", &placements, "target placements per world, target and start pose");
@@ -198,13 +315,15 @@ int Run(int argc, char** argv) {
   flags.AddDouble("place-map-period-s", &place_map_period_s,
                   "how often (robot time) the server refreshes the place map and beliefs; the server's default");
   flags.AddBool("verbose", &verbose, "print every decision and action of every trial to stderr");
-  flags.AddBool("dry-run", &dry_run, "print the planned trials and exit");
+  flags.AddBool("dry-run", &dry_run, "print the planned trials (and write the generated worlds) and exit");
   flags.AddBool("plots", &plots, "write the figures (bars, trajectories; .svg and .png) into --out");
   int exit_code = 0;
   if (!flags.ParseFlagsOnly(argc, argv, &exit_code)) return exit_code;
 
   const auto preset_it = Presets().find(preset_name);
-  if (preset_it == Presets().end()) return Usage("--preset: unknown preset '" + preset_name + "' (quick, paper)");
+  if (preset_it == Presets().end()) {
+    return Usage("--preset: unknown preset '" + preset_name + "' (" + PresetNames() + ")");
+  }
   const Preset& preset = preset_it->second;
   if (!flags.WasSet("methods")) methods = preset.methods;
   if (!flags.WasSet("worlds")) worlds = preset.worlds;
@@ -213,6 +332,41 @@ int Run(int argc, char** argv) {
   if (!flags.WasSet("placements")) placements = preset.placements;
   if (!flags.WasSet("time-limit-s")) time_limit_s = preset.time_limit_s;
   if (!flags.WasSet("map-modes")) map_modes = preset.map_modes;
+  if (!flags.WasSet("generated")) generated = preset.generated;
+  // The generated worlds: their options, checked flag by flag.
+  GeneratedWorldsOptions generation;
+  if (generated < 0 || generated > kMaxGeneratedWorlds) {
+    return Usage(absl::StrCat("--generated: must be in [0, ", kMaxGeneratedWorlds, "], got ", generated));
+  }
+  generation.count = static_cast<int>(generated);
+  for (const char* flag : {"generated-seed", "generated-rooms", "generated-layouts", "generated-closed-doors"}) {
+    if (generated == 0 && flags.WasSet(flag)) {
+      return Usage(absl::StrCat("--", flag, ": only with generated worlds (--generated N or --preset generalisation)"));
+    }
+  }
+  if (generated_seed < 0) return Usage(absl::StrCat("--generated-seed: must be >= 0, got ", generated_seed));
+  generation.seed = static_cast<uint64_t>(generated_seed);
+  if (!ParseRoomRange(generated_rooms, &generation.min_rooms, &generation.max_rooms)) {
+    return Usage("--generated-rooms: expected MIN..MAX (e.g. 8..16) or K, got '" + generated_rooms + "'");
+  }
+  if (generation.min_rooms < kMinGeneratedRooms || generation.max_rooms > wg::kMaxRooms ||
+      generation.min_rooms > generation.max_rooms) {
+    return Usage(absl::StrCat("--generated-rooms: need ", kMinGeneratedRooms, " <= MIN <= MAX <= ", wg::kMaxRooms,
+                              " (fewer than 2 rooms have no kitchen), got '", generated_rooms, "'"));
+  }
+  generation.layouts.clear();
+  for (const std::string& l : SplitList(generated_layouts)) {
+    const std::optional<wg::Layout> layout = wg::ParseLayout(l);
+    if (!layout) {
+      return Usage("--generated-layouts: unknown layout '" + l + "' (double_loaded, l_shaped, two_corridors_lobby)");
+    }
+    generation.layouts.push_back(*layout);
+  }
+  if (generation.layouts.empty()) return Usage("--generated-layouts: needs at least one layout");
+  if (!(generated_closed_doors >= 0 && generated_closed_doors <= 1)) {
+    return Usage("--generated-closed-doors: must be a fraction in [0, 1]");
+  }
+  generation.closed_door_fraction = generated_closed_doors;
   if (!(mapping_time_limit_s > 0) || !std::isfinite(mapping_time_limit_s)) {
     return Usage("--mapping-time-limit-s: must be > 0");
   }
@@ -255,26 +409,70 @@ int Run(int argc, char** argv) {
     }
     spec.targets.push_back(t);
   }
-  for (const std::string& w : SplitList(worlds)) {
+  // Named worlds (--worlds, or the preset's unless generated worlds replace them), then the generated ones.
+  const bool named_from_preset = !flags.WasSet("worlds");
+  for (const std::string& w : SplitList(named_from_preset && generated > 0 ? std::string() : worlds)) {
     const bool is_path = w.find('/') != std::string::npos || absl::EndsWith(w, ".yaml");
     const std::string path = is_path ? w : "tools/sim/worlds/" + w + ".yaml";
     absl::StatusOr<sim::World> world = sim::LoadWorld(path);
     if (!world.ok()) return Usage("--worlds: " + std::string(world.status().message()));
-    spec.worlds.push_back({world->name(), std::make_shared<const sim::World>(*std::move(world))});
+    const std::string name = world->name();
+    spec.worlds.push_back({name, std::make_shared<const sim::World>(*std::move(world)), path});
+  }
+  absl::StatusOr<std::vector<GeneratedWorldEntry>> generated_worlds = GenerateWorlds(generation);
+  if (!generated_worlds.ok()) {
+    std::cerr << "avs-bench: --generated: " << generated_worlds.status().message() << "\n";
+    return 1;  // valid options: a generator failure
+  }
+  for (const GeneratedWorldEntry& g : *generated_worlds) spec.worlds.push_back(g.entry);
+  for (size_t i = 0; i < spec.worlds.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (spec.worlds[i].name == spec.worlds[j].name) {
+        return Usage("--worlds: world '" + spec.worlds[i].name + "' is given twice (" + spec.worlds[j].source +
+                     "; " + spec.worlds[i].source + ")");
+      }
+    }
   }
   if (spec.methods.empty() || spec.targets.empty() || spec.worlds.empty() || spec.map_modes.empty()) {
-    return Usage("--methods, --targets, --worlds and --map-modes need at least one entry each");
+    return Usage("--methods, --targets, --worlds (or --generated) and --map-modes need at least one entry each");
   }
-  absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec);
+  std::vector<SkippedEpisodes> skipped;
+  absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec, &skipped);
   if (!trials.ok()) return Usage(std::string(trials.status().message()));
+  for (const SkippedEpisodes& s : skipped) std::cerr << "avs-bench: " << SkippedText(s) << "\n";
+  if (trials->empty()) return Usage("no target can be placed in any world (see above)");
+
+  // The generated worlds' files, so that any trial can be rerun with --worlds OUT/worlds/NAME.yaml.
+  const std::string worlds_dir = out_dir + "/worlds";
+  if (!generated_worlds->empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(worlds_dir, ec);
+    if (ec) return Usage("--out: cannot create " + worlds_dir + ": " + ec.message());
+    for (const GeneratedWorldEntry& g : *generated_worlds) {
+      const std::string path = worlds_dir + "/" + g.entry.name + ".yaml";
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << g.yaml;
+      f.close();
+      if (!f) return Usage("--out: cannot write " + path);
+    }
+    std::cerr << absl::StrFormat("avs-bench: %d generated worlds (seeds %d..%d, %s rooms) written to %s\n",
+                                 static_cast<int>(generated_worlds->size()), generation.seed,
+                                 generation.seed + generated_worlds->size() - 1, generated_rooms, worlds_dir);
+  }
+  const int episodes = static_cast<int>(trials->size() / (spec.methods.size() * spec.map_modes.size()));
+  std::cerr << absl::StrFormat(
+      "avs-bench: %d trials (%d methods x %d episodes x %d map modes) on %d worlds, time limit %.0f s simulated\n",
+      static_cast<int>(trials->size()), static_cast<int>(spec.methods.size()), episodes,
+      static_cast<int>(spec.map_modes.size()), static_cast<int>(spec.worlds.size()), time_limit_s);
   if (dry_run) {
+    size_t width = 12;
+    for (const WorldEntry& w : spec.worlds) width = std::max(width, w.name.size());
     for (size_t i = 0; i < trials->size(); ++i) {
       const TrialSpec& t = (*trials)[i];
-      std::cout << absl::StrFormat("%4d %-10s %-7s %-12s %-10s start %d (%.2f, %.2f, %.2f) placement %d on %s seed %d\n",
-                                   static_cast<int>(i), MethodName(t.method), MapModeName(t.map_mode), t.world,
-                                   t.target, t.start_index,
-                                   t.start.p.x, t.start.p.y, t.start.yaw_rad, t.placement_index,
-                                   t.placement.on.value_or("(free)"), t.seed);
+      std::cout << absl::StrFormat("%4d %-10s %-7s %-*s %-10s start %d (%.2f, %.2f, %.2f) placement %d on %s seed %d\n",
+                                   static_cast<int>(i), MethodName(t.method), MapModeName(t.map_mode),
+                                   static_cast<int>(width), t.world, t.target, t.start_index, t.start.p.x, t.start.p.y,
+                                   t.start.yaw_rad, t.placement_index, t.placement.on.value_or("(free)"), t.seed);
     }
     return 0;
   }
@@ -333,10 +531,7 @@ int Run(int argc, char** argv) {
   }
   const double mapping_wall_s = WallNowS() - mapping_wall0;
   const int n_jobs = static_cast<int>(std::min<int64_t>(jobs, static_cast<int64_t>(trials->size())));
-  std::cerr << absl::StrFormat("avs-bench: %d trials (%d methods x %d episodes x %d map modes) on %d threads\n",
-                               static_cast<int>(trials->size()), static_cast<int>(spec.methods.size()),
-                               static_cast<int>(trials->size() / (spec.methods.size() * spec.map_modes.size())),
-                               static_cast<int>(spec.map_modes.size()), n_jobs);
+  std::cerr << absl::StrFormat("avs-bench: running on %d threads\n", n_jobs);
   ObserverFor observer_for;
   if (verbose) {
     observer_for = [&](size_t index) -> SimSearchEnvironment::Observer {
@@ -365,6 +560,8 @@ int Run(int argc, char** argv) {
   const double wall_s = WallNowS() - wall0;
 
   const std::vector<GroupSummary> groups = Summarize(results);
+  const std::vector<PairedRatio> pairs = PairedRatios(results);
+  const std::vector<WorldSummary> per_world = SummarizePerWorld(results);
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i > 0 ? " " : "") << argv[i];
   const std::string context = absl::StrCat(
@@ -372,14 +569,25 @@ int Run(int argc, char** argv) {
       ",\"trials\":", results.size(), ",\"jobs\":", n_jobs, ",\"wall_s\":", JsonNumber(wall_s),
       ",\"wall_s_per_trial\":", JsonNumber(results.empty() ? 0.0 : wall_s * n_jobs / results.size()),
       ",\"time_limit_s\":", JsonNumber(time_limit_s), ",\"seed\":", seed,
-      ",\"known_maps_wall_s\":", JsonNumber(mapping_wall_s), ",\"known_maps\":", KnownMapsJson(*known_maps));
+      ",\"known_maps_wall_s\":", JsonNumber(mapping_wall_s), ",\"known_maps\":", KnownMapsJson(*known_maps),
+      ",\"worlds\":", WorldsJson(spec.worlds), ",\"skipped\":", SkippedJson(skipped),
+      ",\"paired\":", PairedRatiosJson(pairs), ",\"per_world\":", PerWorldJson(per_world));
+  std::string skipped_md;
+  for (const SkippedEpisodes& s : skipped) skipped_md += "- " + SkippedText(s) + "\n";
+  if (!skipped_md.empty()) skipped_md = "\nSkipped (the target cannot be placed by the paper's rules):\n\n" + skipped_md;
+  std::string across;  // the cross-world sections
+  for (const std::string& section : {PairedRatiosMarkdown(pairs), PerWorldMarkdown(per_world)}) {
+    if (!section.empty()) across += "\n" + section;
+  }
   summary_json << SummaryJson(groups, context) << "\n";
   const std::string md = absl::StrFormat(
       "# avs-bench: %s\n\n`%s`\n\n%d trials on %d threads, %.1f s wall (%.1f s per trial and thread).\n"
       "Trajectory and time over the successful trials (the paper's convention); views, collisions and planner "
-      "CPU over all.\n\n%s%s",
+      "CPU over all.\n\n%s\n%s%s%s%s",
       preset_name, command.str(), static_cast<int>(results.size()), n_jobs, wall_s,
-      results.empty() ? 0.0 : wall_s * n_jobs / results.size(), SummaryMarkdown(groups),
+      results.empty() ? 0.0 : wall_s * n_jobs / results.size(),
+      WorldsMarkdown(spec.worlds, static_cast<int>(generated_worlds->size()), worlds_dir), skipped_md,
+      SummaryMarkdown(groups), across,
       known_maps->empty() ? std::string()
                           : absl::StrFormat("\n%sKnown maps took %.1f s wall before the trials.\n",
                                             KnownMapsMarkdown(*known_maps), mapping_wall_s));

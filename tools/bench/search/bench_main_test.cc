@@ -1,7 +1,15 @@
-// avs-bench as a program: --help, the plan of the presets, and bad flags and
-// inputs (a message naming the flag or file, exit code 2).
+// avs-bench as a program: --help, the plan of the presets, generated worlds
+// (the generalisation preset: 20 distinct worlds, reproducible files that
+// avs-worldgen regenerates byte for byte and --worlds replays), and bad flags
+// and inputs (a message naming the flag or file, exit code 2).
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -36,11 +44,39 @@ Result Bench(std::vector<std::string> args) {
 
 int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
 
+// The lines of a dry run's plan, and their world (the fourth column).
+std::vector<std::string> PlanLines(const std::string& out) {
+  std::vector<std::string> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+std::string Column(const std::string& line, int index) {
+  std::istringstream in(line);
+  std::string word;
+  for (int i = 0; i <= index; ++i) in >> word;
+  return word;
+}
+// A plan line without its trial index (the first column).
+std::string WithoutIndex(const std::string& line) {
+  const size_t start = line.find_first_not_of(' ');
+  return line.substr(line.find(' ', start));
+}
+
+std::map<std::string, std::string> WorldFiles(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    files[e.path().filename().string()] = avs::testing::ReadFile(e.path().string());
+  }
+  return files;
+}
+
 TEST(BenchMainTest, Help) {
   const Result r = Bench({"--help"});
   EXPECT_EQ(r.code, 0);
   for (const char* flag : {"--preset", "--methods", "--worlds", "--targets", "--starts", "--placements", "--map-modes",
-                           "--jobs", "--time-limit-s", "--json", "--plots"}) {
+                           "--jobs", "--time-limit-s", "--json", "--plots", "--generated", "--generated-seed",
+                           "--generated-rooms", "--generated-layouts", "--generated-closed-doors", "generalisation"}) {
     EXPECT_THAT(r.out, HasSubstr(flag));
   }
 }
@@ -87,6 +123,20 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
       {{"--no-such-flag"}, "no-such-flag"},
       {{"--worlds", "tools/sim/worlds/atlantis.yaml"}, "atlantis.yaml"},
       {{"--worlds", "atlantis"}, "tools/sim/worlds/atlantis.yaml"},
+      {{"--generated", "1001"}, "--generated: must be in [0, 1000], got 1001"},
+      {{"--generated", "-1"}, "--generated: must be in [0, 1000], got -1"},
+      {{"--generated", "many"}, "--generated"},
+      {{"--generated", "2", "--generated-rooms", "1..5"}, "--generated-rooms: need 2 <= MIN <= MAX <= 200"},
+      {{"--generated", "2", "--generated-rooms", "16..8"}, "--generated-rooms: need 2 <= MIN <= MAX <= 200"},
+      {{"--generated", "2", "--generated-rooms", "8..201"}, "--generated-rooms: need 2 <= MIN <= MAX <= 200"},
+      {{"--generated", "2", "--generated-rooms", "eight"}, "--generated-rooms: expected MIN..MAX (e.g. 8..16) or K"},
+      {{"--generated", "2", "--generated-rooms", "8..16..20"}, "--generated-rooms: expected MIN..MAX"},
+      {{"--generated", "2", "--generated-layouts", "l_shaped,spiral"}, "--generated-layouts: unknown layout 'spiral'"},
+      {{"--generated", "2", "--generated-layouts", ","}, "--generated-layouts: needs at least one layout"},
+      {{"--generated", "2", "--generated-closed-doors", "1.5"}, "--generated-closed-doors: must be a fraction"},
+      {{"--generated", "2", "--generated-seed", "-3"}, "--generated-seed: must be >= 0"},
+      {{"--generated-rooms", "8..12"}, "--generated-rooms: only with generated worlds"},
+      {{"--preset", "generalisation", "--generated", "0"}, "need at least one entry each"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = c.args;
@@ -95,6 +145,147 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
     EXPECT_EQ(r.code, 2) << c.args[0] << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args[0];
   }
+}
+
+// The generalisation preset: 20 distinct generated worlds x 3 targets x 1
+// placement x 4 methods, unknown map, 4800 s; every world's file written and
+// none skipped.
+TEST(BenchMainTest, GeneralisationPresetPlansTwentyWorlds) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const Result r = Bench({"--preset", "generalisation", "--dry-run", "--out", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> lines = PlanLines(r.out);
+  ASSERT_EQ(lines.size(), 240u);  // 20 worlds x 3 targets x 4 methods
+  std::map<std::string, int> per_world, per_target, per_method;
+  for (const std::string& line : lines) {
+    ++per_method[Column(line, 1)];
+    EXPECT_EQ(Column(line, 2), "unknown");
+    ++per_world[Column(line, 3)];
+    ++per_target[Column(line, 4)];
+    EXPECT_THAT(line, HasSubstr("placement 0"));
+  }
+  ASSERT_EQ(per_world.size(), 20u);
+  std::set<std::string> layouts;
+  const std::regex name(R"(gen_(double_loaded|l_shaped|two_corridors_lobby)_k(\d+)_s(\d+))");
+  std::set<int> seeds;
+  for (const auto& [world, n] : per_world) {
+    EXPECT_EQ(n, 12) << world;  // 3 targets x 4 methods
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(world, m, name)) << world;
+    layouts.insert(m[1]);
+    EXPECT_GE(std::stoi(m[2]), 8);
+    EXPECT_LE(std::stoi(m[2]), 16);
+    seeds.insert(std::stoi(m[3]));
+    EXPECT_TRUE(std::filesystem::exists(dir + "/worlds/" + world + ".yaml")) << world;
+  }
+  EXPECT_EQ(layouts.size(), 3u);
+  EXPECT_EQ(*seeds.begin(), 1);
+  EXPECT_EQ(*seeds.rbegin(), 20);
+  for (const char* t : {"cereal_box", "stapler", "mug"}) EXPECT_EQ(per_target[t], 80) << t;
+  for (const char* m : {"informed", "uninformed", "frontier", "oracle"}) EXPECT_EQ(per_method[m], 60) << m;
+  EXPECT_EQ(WorldFiles(dir + "/worlds").size(), 20u);
+  EXPECT_THAT(r.err, HasSubstr("240 trials (4 methods x 60 episodes x 1 map modes) on 20 worlds, time limit 4800 s"));
+  EXPECT_THAT(r.err, Not(HasSubstr("skipped")));
+  std::filesystem::remove_all(dir);
+}
+
+// The same flags give the same worlds, byte for byte; each file's header command
+// regenerates it with avs-worldgen; and --worlds FILE replays the world's episodes.
+TEST(BenchMainTest, GeneratedWorldsAreReproducible) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const std::vector<std::string> flags = {"--generated", "6", "--generated-seed", "40", "--generated-rooms", "5..14",
+                                          "--generated-closed-doors", "0.2", "--methods", "informed,oracle",
+                                          "--targets", "cereal_box,stapler,mug", "--dry-run"};
+  std::vector<std::string> a = flags, b = flags;
+  a.insert(a.end(), {"--out", dir + "/a"});
+  b.insert(b.end(), {"--out", dir + "/b"});
+  const Result ra = Bench(a), rb = Bench(b);
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  EXPECT_EQ(ra.out, rb.out);
+  const std::map<std::string, std::string> files = WorldFiles(dir + "/a/worlds");
+  ASSERT_EQ(files.size(), 6u);
+  EXPECT_EQ(files, WorldFiles(dir + "/b/worlds"));
+  for (const auto& [file, yaml] : files) {
+    // "# Generated by ...\n#   avs-worldgen --seed ...": rerun it.
+    const size_t at = yaml.find("avs-worldgen --seed");
+    ASSERT_NE(at, std::string::npos) << file;
+    std::vector<std::string> argv = {avs::testing::BinPath("avs-worldgen")};
+    std::istringstream command(yaml.substr(at, yaml.find('\n', at) - at));
+    std::string word;
+    command >> word;  // avs-worldgen
+    while (command >> word) argv.push_back(word);
+    EXPECT_THAT(yaml, HasSubstr("--closed-doors 0.2"));
+    argv.insert(argv.end(), {"--out", dir + "/regenerated.yaml"});
+    std::string output;
+    ASSERT_EQ(avs::testing::RunToExit(argv, &output), 0) << output;
+    EXPECT_EQ(avs::testing::ReadFile(dir + "/regenerated.yaml"), yaml) << file;
+  }
+  // Replaying one world from its file plans exactly its episodes.
+  const std::string world = files.begin()->first.substr(0, files.begin()->first.size() - 5);
+  const Result replay =
+      Bench({"--worlds", dir + "/a/worlds/" + world + ".yaml", "--methods", "informed,oracle", "--targets",
+             "cereal_box,stapler,mug", "--dry-run", "--out", dir + "/c"});
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  std::vector<std::string> expected, got;
+  for (const std::string& line : PlanLines(ra.out)) {
+    if (Column(line, 3) == world) expected.push_back(WithoutIndex(line));
+  }
+  for (const std::string& line : PlanLines(replay.out)) got.push_back(WithoutIndex(line));
+  ASSERT_EQ(expected.size(), 6u);  // 3 targets x 2 methods
+  // Column widths differ with the other worlds' names: compare words.
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    std::istringstream ge(got[i]), ex(expected[i]);
+    std::vector<std::string> gw{std::istream_iterator<std::string>(ge), {}};
+    std::vector<std::string> ew{std::istream_iterator<std::string>(ex), {}};
+    EXPECT_EQ(gw, ew);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/c/worlds")) << "no generated worlds: no worlds folder";
+  // The world twice (generated and from its file) is refused.
+  const Result twice = Bench({"--generated", "6", "--generated-seed", "40", "--generated-rooms", "5..14",
+                              "--generated-closed-doors", "0.2", "--worlds", dir + "/a/worlds/" + world + ".yaml",
+                              "--dry-run", "--out", dir + "/d"});
+  EXPECT_EQ(twice.code, 2);
+  EXPECT_THAT(twice.err, HasSubstr("--worlds: world '" + world + "' is given twice"));
+  std::filesystem::remove_all(dir);
+}
+
+// Generated worlds join --worlds' list, or replace the preset's worlds.
+TEST(BenchMainTest, GeneratedWorldsJoinOrReplaceTheWorlds) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const Result joined = Bench({"--worlds", "three_rooms", "--generated", "2", "--methods", "oracle", "--targets",
+                               "mug", "--dry-run", "--out", dir});
+  ASSERT_EQ(joined.code, 0) << joined.err;
+  std::vector<std::string> worlds;
+  for (const std::string& line : PlanLines(joined.out)) worlds.push_back(Column(line, 3));
+  EXPECT_EQ(worlds, (std::vector<std::string>{"three_rooms", "gen_double_loaded_k8_s1", "gen_l_shaped_k13_s2"}));
+  const Result replaced = Bench({"--preset", "quick", "--generated", "1", "--dry-run", "--out", dir});
+  ASSERT_EQ(replaced.code, 0) << replaced.err;
+  EXPECT_EQ(Lines(replaced.out), 4);  // the quick preset's one cereal-box episode, four methods
+  EXPECT_THAT(replaced.out, Not(HasSubstr("three_rooms")));
+  EXPECT_THAT(replaced.out, HasSubstr("gen_double_loaded_k8_s1"));
+  std::filesystem::remove_all(dir);
+}
+
+// A real (short) run on a generated world: the oracle finds the cereal box in
+// its kitchen, and the results name the world, whose file is next to them.
+TEST(BenchMainTest, OracleRunOnAGeneratedWorld) {
+  const std::string dir = avs::testing::MakeTempDir();
+  const Result r = Bench({"--generated", "1", "--generated-rooms", "3", "--methods", "oracle", "--targets", "cereal_box",
+                          "--time-limit-s", "300", "--jobs", "1", "--no-plots", "--out", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string world = "gen_double_loaded_k3_s1";
+  const std::string trials = avs::testing::ReadFile(dir + "/trials.jsonl");
+  EXPECT_EQ(Lines(trials), 1);
+  EXPECT_THAT(trials, HasSubstr("\"world\":\"" + world + "\""));
+  EXPECT_THAT(trials, HasSubstr("\"outcome\":\"FOUND\""));
+  EXPECT_THAT(r.out, HasSubstr("| oracle | unknown | 1 | 1/1"));
+  EXPECT_THAT(r.out, HasSubstr("Worlds: 1 (0 named, 1 generated"));
+  EXPECT_THAT(r.out, HasSubstr("| " + world + " | 3 |"));
+  EXPECT_THAT(avs::testing::ReadFile(dir + "/summary.json"), HasSubstr("\"source\":\"avs-worldgen --seed 1 --rooms 3"));
+  EXPECT_THAT(avs::testing::ReadFile(dir + "/worlds/" + world + ".yaml"), HasSubstr("name: " + world));
+  std::filesystem::remove_all(dir);
 }
 
 // A real (short) run: the oracle on the quick preset's episode writes its JSON

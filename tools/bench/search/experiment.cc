@@ -91,7 +91,7 @@ absl::StatusOr<sim::Pose2> StartPose(const sim::World& world, uint64_t base_seed
                                           " m clearance found"));
 }
 
-absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec) {
+absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec, std::vector<SkippedEpisodes>* skipped) {
   if (spec.methods.empty() || spec.worlds.empty() || spec.targets.empty() || spec.map_modes.empty()) {
     return absl::InvalidArgumentError("an experiment needs at least one method, world, target and map mode");
   }
@@ -118,8 +118,15 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec) {
           absl::StatusOr<sim::ObjectSpec> placement =
               sim::SampleObjectPlacement(*w.world, *label, "target", PaperTargetRooms(*label), rng);
           if (!placement.ok()) {
-            return absl::NotFoundError(absl::StrCat("world '", w.name, "': cannot place the ", target,
-                                                    " by the paper's rules: ", placement.status().message()));
+            if (skipped == nullptr) {
+              return absl::NotFoundError(absl::StrCat("world '", w.name, "': cannot place the ", target,
+                                                      " by the paper's rules: ", placement.status().message()));
+            }
+            if (skipped->empty() || skipped->back().world != w.name || skipped->back().target != target) {
+              skipped->push_back({w.name, target, 0, std::string(placement.status().message())});
+            }
+            ++skipped->back().episodes;
+            continue;
           }
           for (MapMode mode : spec.map_modes) {
             for (Method method : spec.methods) {
@@ -143,6 +150,62 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec) {
     }
   }
   return trials;
+}
+
+absl::Status ValidateGeneratedWorldsOptions(const GeneratedWorldsOptions& o) {
+  if (o.count < 0 || o.count > kMaxGeneratedWorlds) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("count: must be in [0, ", kMaxGeneratedWorlds, "], got ", o.count));
+  }
+  if (o.min_rooms < kMinGeneratedRooms || o.max_rooms > sim::worldgen::kMaxRooms || o.min_rooms > o.max_rooms) {
+    return absl::InvalidArgumentError(absl::StrCat("rooms: need ", kMinGeneratedRooms, " <= min <= max <= ",
+                                                   sim::worldgen::kMaxRooms, ", got ", o.min_rooms, "..",
+                                                   o.max_rooms));
+  }
+  if (o.layouts.empty()) return absl::InvalidArgumentError("layouts: at least one layout is needed");
+  if (!(o.closed_door_fraction >= 0.0 && o.closed_door_fraction <= 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("closed_door_fraction: must be in [0, 1], got ", o.closed_door_fraction));
+  }
+  return absl::OkStatus();
+}
+
+sim::worldgen::WorldGenOptions GeneratedWorldOptions(const GeneratedWorldsOptions& o, int index) {
+  // frac(i / phi) as a 64-bit fixed-point fraction: i * 2^64 / phi mod 2^64.
+  const uint64_t frac = static_cast<uint64_t>(index) * 0x9E3779B97F4A7C15ULL;
+  const uint64_t span = static_cast<uint64_t>(o.max_rooms - o.min_rooms + 1);  // <= 200
+  sim::worldgen::WorldGenOptions w;
+  w.seed = o.seed + static_cast<uint64_t>(index);
+  w.layout = o.layouts[static_cast<size_t>(index) % o.layouts.size()];
+  w.rooms = o.min_rooms + static_cast<int>(((frac >> 32) * span) >> 32);
+  w.closed_door_fraction = o.closed_door_fraction;
+  return w;
+}
+
+absl::StatusOr<std::vector<GeneratedWorldEntry>> GenerateWorlds(const GeneratedWorldsOptions& options) {
+  if (absl::Status s = ValidateGeneratedWorldsOptions(options); !s.ok()) return s;
+  std::vector<GeneratedWorldEntry> out;
+  for (int i = 0; i < options.count; ++i) {
+    GeneratedWorldEntry g;
+    g.options = GeneratedWorldOptions(options, i);
+    absl::StatusOr<sim::worldgen::GeneratedWorld> made = sim::worldgen::GenerateWorld(g.options);
+    if (!made.ok()) {
+      return absl::Status(made.status().code(), absl::StrCat("generated world ", i, " (seed ", g.options.seed,
+                                                             "): ", made.status().message()));
+    }
+    g.counts = made->counts;
+    g.regenerate = sim::worldgen::RegenerateCommand(g.options, g.counts);
+    g.yaml = std::move(made->yaml);
+    g.closed_doors = std::move(made->closed_doors);
+    const std::vector<bool> reachable = sim::worldgen::RoomsReachableFromStart(made->world);
+    for (size_t r = 0; r < reachable.size(); ++r) {
+      if (!reachable[r]) g.unreachable_rooms.push_back(made->world.rooms()[r].id);
+    }
+    const std::string name = made->world.name();
+    g.entry = {name, std::make_shared<const sim::World>(std::move(made->world)), g.regenerate};
+    out.push_back(std::move(g));
+  }
+  return out;
 }
 
 std::vector<TrialResult> RunTrials(const std::vector<TrialSpec>& trials, const TrialResources& resources, int jobs,

@@ -12,6 +12,11 @@
 // world's corridors (of any room if it has none), clear of obstacles by
 // kStartClearanceM, with a random heading.
 //
+// Generated worlds (GenerateWorlds): the issue "the same table on at least 20
+// generated worlds, so we know the method is not tuned to one floor" — office
+// floors from tools/sim/worldgen, in-process and reproducible, each with the
+// avs-worldgen command that regenerates it byte for byte.
+//
 // RunTrials runs trials on `jobs` threads, each trial on one thread (so its
 // planner CPU time is its own); results come back in plan order. A trial that
 // throws (OpenCV does) comes back as ERROR with the exception's message.
@@ -26,6 +31,7 @@
 #include "absl/status/statusor.h"
 #include "tools/bench/search/trial.h"
 #include "tools/sim/world/world.h"
+#include "tools/sim/worldgen/worldgen.h"
 
 namespace avs::bench {
 
@@ -34,6 +40,9 @@ inline constexpr double kStartClearanceM = 0.6;
 struct WorldEntry {
   std::string name;
   std::shared_ptr<const sim::World> world;
+  // Where it came from, for the summary: the file it was loaded from, or for a
+  // generated world the avs-worldgen command that regenerates it. May be empty.
+  std::string source{};
 };
 
 struct ExperimentSpec {
@@ -57,11 +66,69 @@ uint64_t EpisodeSeed(uint64_t base_seed, const std::string& world, const std::st
 // the clearance was found.
 absl::StatusOr<sim::Pose2> StartPose(const sim::World& world, uint64_t base_seed, int index);
 
+// Episodes left out because their target could not be placed by the paper's
+// rules (e.g. a cereal box in a world without a kitchen), per (world, target).
+struct SkippedEpisodes {
+  std::string world, target;
+  int episodes = 0;    // (start, placement) pairs left out
+  std::string reason;  // the first one's
+};
+
 // Every trial of the experiment: for each episode (world, target, start,
 // placement) every map mode and method, methods innermost. InvalidArgument for
-// an empty list or a count < 1, an unknown or non-target label; NotFound (naming
-// world and target) when a target cannot be placed in the world.
-absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec);
+// an empty list or a count < 1, an unknown or non-target label. When a target
+// cannot be placed in a world: without `skipped`, NotFound (naming world and
+// target); with it, those episodes are left out and recorded there (the plan
+// may then be empty).
+absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec,
+                                                  std::vector<SkippedEpisodes>* skipped = nullptr);
+
+// How many generated worlds an experiment may ask for, and the room range:
+// from 2 rooms the generator's default mix (worldgen::DefaultCategoryCounts)
+// always has a kitchen and an office, so the paper's three targets can all be
+// placed (cereal box: kitchen; stapler: office or meeting room; mug: any room
+// but a corridor).
+inline constexpr int kMaxGeneratedWorlds = 1000;
+inline constexpr int kMinGeneratedRooms = 2;
+
+// World i (0-based) of `count`: worldgen::GenerateWorld with
+//   seed   = seed + i,
+//   layout = layouts[i mod |layouts|],
+//   rooms  = min_rooms + floor(frac(i / phi) * (max_rooms - min_rooms + 1)),
+//            phi the golden ratio, in exact 64-bit integer arithmetic (Fibonacci
+//            hashing): the counts spread evenly over the range for any count,
+//            each layout gets small and large floors, and world i does not
+//            depend on `count` (the first 5 of 20 are the worlds of count 5);
+//   the default category mix, inner_room_fraction and appearance, the given
+//   closed_door_fraction, and the generator's default name
+//   gen_<layout>_k<rooms>_s<seed>.
+struct GeneratedWorldsOptions {
+  int count = 0;  // 0..kMaxGeneratedWorlds
+  uint64_t seed = 1;
+  int min_rooms = 8, max_rooms = 16;  // kMinGeneratedRooms <= min <= max <= worldgen::kMaxRooms
+  std::vector<sim::worldgen::Layout> layouts = {sim::worldgen::Layout::kDoubleLoaded, sim::worldgen::Layout::kLShaped,
+                                                sim::worldgen::Layout::kTwoCorridorsLobby};
+  double closed_door_fraction = 0.0;  // [0, 1]; rooms behind closed doors are unreachable
+};
+
+struct GeneratedWorldEntry {
+  WorldEntry entry;  // source = `regenerate`
+  sim::worldgen::WorldGenOptions options;
+  sim::worldgen::CategoryCounts counts;
+  std::string yaml;        // the world file, byte-identical to what `regenerate` writes
+  std::string regenerate;  // worldgen::RegenerateCommand
+  std::vector<std::string> closed_doors;
+  std::vector<std::string> unreachable_rooms;  // from the start, through open doors
+};
+
+// The options of world `index` by the rule above (options must be valid).
+sim::worldgen::WorldGenOptions GeneratedWorldOptions(const GeneratedWorldsOptions& options, int index);
+// InvalidArgument naming the option (count, rooms, layouts, closed_door_fraction)
+// if one is out of range.
+absl::Status ValidateGeneratedWorldsOptions(const GeneratedWorldsOptions& options);
+// The `count` worlds, in order. InvalidArgument for bad options; the generator's
+// errors otherwise, naming the world's index and seed.
+absl::StatusOr<std::vector<GeneratedWorldEntry>> GenerateWorlds(const GeneratedWorldsOptions& options);
 
 using TrialDone = std::function<void(const TrialResult& result, size_t finished, size_t total)>;
 using ObserverFor = std::function<SimSearchEnvironment::Observer(size_t trial_index)>;

@@ -1,14 +1,20 @@
 // Planning an experiment: the paper's placement rules, the same episodes for
-// every method, start poses, determinism per seed, and bad specs.
+// every method, start poses, determinism per seed, bad specs, episodes skipped
+// where a target cannot be placed, and the generated worlds.
 #include "tools/bench/search/experiment.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 #include <tuple>
 
 #include "gmock/gmock.h"
+#include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
+#include "tools/bench/search/known_maps.h"
 #include "tools/sim/world/world_file.h"
+#include "tools/sim/worldgen/worldgen.h"
 
 namespace avs::bench {
 namespace {
@@ -30,6 +36,20 @@ ExperimentSpec CasFloor() {
   spec.placements = 4;
   spec.seed = 11;
   return spec;
+}
+
+// three_rooms with its kitchen turned into a bare storage room: no place for a cereal box.
+std::shared_ptr<const sim::World> NoKitchen() {
+  sim::WorldSpec spec = Load("three_rooms")->spec();
+  spec.name = "no_kitchen";
+  std::erase_if(spec.furniture, [](const sim::FurnitureSpec& f) { return f.room == "kitchen"; });
+  std::erase_if(spec.objects, [](const sim::ObjectSpec& o) { return o.on.value_or("").rfind("k_", 0) == 0; });
+  for (sim::RoomSpec& r : spec.rooms) {
+    if (r.category == sim::RoomCategory::kKitchen) r.category = sim::RoomCategory::kStorage;
+  }
+  absl::StatusOr<sim::World> built = sim::BuildWorld(spec);
+  EXPECT_TRUE(built.ok()) << built.status();
+  return built.ok() ? std::make_shared<const sim::World>(*std::move(built)) : nullptr;
 }
 
 // The category of the room the furniture a placement stands on is in.
@@ -161,20 +181,168 @@ TEST(BenchExperimentTest, BadSpecs) {
   spec.worlds = {{"three_rooms", Load("three_rooms")}};
   spec.targets = {"stapler"};
   EXPECT_TRUE(PlanTrials(spec).ok());
-  sim::WorldSpec no_kitchen = Load("three_rooms")->spec();
-  std::erase_if(no_kitchen.furniture, [](const sim::FurnitureSpec& f) { return f.room == "kitchen"; });
-  std::erase_if(no_kitchen.objects,
-                [](const sim::ObjectSpec& o) { return o.on.value_or("").rfind("k_", 0) == 0; });
-  for (sim::RoomSpec& r : no_kitchen.rooms) {
-    if (r.category == sim::RoomCategory::kKitchen) r.category = sim::RoomCategory::kStorage;
-  }
-  absl::StatusOr<sim::World> built = sim::BuildWorld(no_kitchen);
-  ASSERT_TRUE(built.ok()) << built.status();
-  spec.worlds = {{"no_kitchen", std::make_shared<const sim::World>(*std::move(built))}};
+  spec.worlds = {{"no_kitchen", NoKitchen()}};
   spec.targets = {"cereal_box"};
   const absl::Status s = PlanTrials(spec).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(s.message(), HasSubstr("world 'no_kitchen': cannot place the cereal_box"));
+}
+
+// With a list for them, unplaceable episodes are skipped with a note and the rest planned.
+TEST(BenchExperimentTest, UnplaceableTargetsAreSkippedWithANote) {
+  ExperimentSpec spec = CasFloor();  // 3 methods, 3 targets, 2 starts, 4 placements
+  spec.worlds.push_back({"no_kitchen", NoKitchen()});
+  std::vector<SkippedEpisodes> skipped;
+  absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec, &skipped);
+  ASSERT_TRUE(trials.ok()) << trials.status();
+  // cas_floor: 3 targets x 8 episodes; no_kitchen: stapler and mug only.
+  EXPECT_EQ(trials->size(), 3u * (3u * 8u + 2u * 8u));
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_EQ(skipped[0].world, "no_kitchen");
+  EXPECT_EQ(skipped[0].target, "cereal_box");
+  EXPECT_EQ(skipped[0].episodes, 8);
+  EXPECT_THAT(skipped[0].reason, HasSubstr("no support surface for a cereal_box"));
+  for (const TrialSpec& t : *trials) EXPECT_FALSE(t.world == "no_kitchen" && t.target == "cereal_box");
+  // Nothing placeable at all: an empty plan, every episode noted.
+  spec.worlds.erase(spec.worlds.begin());
+  spec.targets = {"cereal_box"};
+  skipped.clear();
+  trials = PlanTrials(spec, &skipped);
+  ASSERT_TRUE(trials.ok());
+  EXPECT_TRUE(trials->empty());
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_EQ(skipped[0].episodes, 8);
+}
+
+TEST(BenchExperimentTest, GeneratedWorldOptionsFollowTheRule) {
+  GeneratedWorldsOptions o;
+  o.count = 20;
+  o.seed = 7;
+  std::set<int> rooms;
+  std::map<sim::worldgen::Layout, std::set<int>> rooms_per_layout;
+  for (int i = 0; i < o.count; ++i) {
+    const sim::worldgen::WorldGenOptions w = GeneratedWorldOptions(o, i);
+    EXPECT_EQ(w.seed, 7u + static_cast<uint64_t>(i));
+    EXPECT_EQ(w.layout, o.layouts[static_cast<size_t>(i) % 3]);
+    EXPECT_GE(w.rooms, 8);
+    EXPECT_LE(w.rooms, 16);
+    // floor(frac(i / phi) * 9), computed here in long double.
+    const long double frac = std::fmod(i * 0.6180339887498948482L, 1.0L);
+    EXPECT_EQ(w.rooms, 8 + static_cast<int>(frac * 9)) << i;
+    EXPECT_EQ(w.closed_door_fraction, 0.0);
+    EXPECT_TRUE(w.name.empty());
+    EXPECT_TRUE(w.mix.kitchens == std::nullopt);
+    rooms.insert(w.rooms);
+    rooms_per_layout[w.layout].insert(w.rooms);
+  }
+  EXPECT_EQ(rooms.size(), 9u);  // 20 worlds take every count of 8..16
+  for (const auto& [layout, counts] : rooms_per_layout) {
+    EXPECT_GE(*counts.rbegin() - *counts.begin(), 5) << "each layout gets small and large floors";
+  }
+  // One room count, one layout.
+  o.min_rooms = o.max_rooms = 5;
+  o.layouts = {sim::worldgen::Layout::kLShaped};
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(GeneratedWorldOptions(o, i).rooms, 5);
+    EXPECT_EQ(GeneratedWorldOptions(o, i).layout, sim::worldgen::Layout::kLShaped);
+  }
+}
+
+TEST(BenchExperimentTest, GeneratedWorldsAreReproducibleAndHostEveryTarget) {
+  GeneratedWorldsOptions o;
+  o.count = 6;
+  absl::StatusOr<std::vector<GeneratedWorldEntry>> a = GenerateWorlds(o);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_EQ(a->size(), 6u);
+  // World i does not depend on the count.
+  o.count = 3;
+  absl::StatusOr<std::vector<GeneratedWorldEntry>> b = GenerateWorlds(o);
+  ASSERT_TRUE(b.ok());
+  std::set<std::string> names;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const GeneratedWorldEntry& g = (*a)[i];
+    if (i < b->size()) {
+      EXPECT_EQ(g.yaml, (*b)[i].yaml) << i;
+    }
+    const sim::worldgen::WorldGenOptions w = GeneratedWorldOptions(o, static_cast<int>(i));
+    EXPECT_EQ(g.entry.name, sim::worldgen::DefaultWorldName(w));
+    EXPECT_EQ(g.entry.world->name(), g.entry.name);
+    EXPECT_EQ(g.entry.source, g.regenerate);
+    EXPECT_THAT(g.regenerate, HasSubstr(absl::StrCat("avs-worldgen --seed ", w.seed, " --rooms ", w.rooms)));
+    EXPECT_THAT(g.yaml, HasSubstr(g.regenerate));  // the file's header says how to regenerate it
+    EXPECT_GE(g.counts.kitchens, 1);
+    EXPECT_GE(g.counts.offices, 1);
+    EXPECT_TRUE(g.closed_doors.empty());
+    EXPECT_TRUE(g.unreachable_rooms.empty());
+    // The file is the world: parsing it gives the same geometry.
+    absl::StatusOr<sim::World> parsed = sim::ParseWorld(g.yaml, g.entry.name + ".yaml");
+    ASSERT_TRUE(parsed.ok()) << parsed.status();
+    EXPECT_EQ(parsed->rooms().size(), g.entry.world->rooms().size());
+    EXPECT_EQ(parsed->furniture().size(), g.entry.world->furniture().size());
+    // ... and the same known-map key: an archive built for the generated world is
+    // reused when the world is replayed from its file (known_maps.h).
+    EXPECT_EQ(WorldFingerprint(*parsed), WorldFingerprint(*g.entry.world));
+    names.insert(g.entry.name);
+  }
+  EXPECT_EQ(names.size(), a->size());
+  // The paper's three targets can be placed in every one (no skips).
+  ExperimentSpec spec;
+  spec.methods = {Method::kInformed};
+  for (const GeneratedWorldEntry& g : *a) spec.worlds.push_back(g.entry);
+  spec.targets = {"cereal_box", "stapler", "mug"};
+  spec.placements = 3;
+  std::vector<SkippedEpisodes> skipped;
+  absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec, &skipped);
+  ASSERT_TRUE(trials.ok()) << trials.status();
+  EXPECT_TRUE(skipped.empty());
+  EXPECT_EQ(trials->size(), 6u * 3u * 3u);
+  for (const TrialSpec& t : *trials) {
+    const sim::RoomCategory c = RoomOfPlacement(*t.base_world, t.placement);
+    if (t.target == "cereal_box") {
+      EXPECT_EQ(c, sim::RoomCategory::kKitchen);
+    }
+  }
+}
+
+TEST(BenchExperimentTest, GeneratedWorldsWithClosedDoorsReportWhatIsCutOff) {
+  GeneratedWorldsOptions o;
+  o.count = 3;
+  o.closed_door_fraction = 0.5;
+  absl::StatusOr<std::vector<GeneratedWorldEntry>> worlds = GenerateWorlds(o);
+  ASSERT_TRUE(worlds.ok()) << worlds.status();
+  for (const GeneratedWorldEntry& g : *worlds) {
+    EXPECT_FALSE(g.closed_doors.empty());
+    EXPECT_THAT(g.regenerate, HasSubstr("--closed-doors 0.5"));
+    // Unreachable rooms are exactly those the door graph cuts off.
+    const std::vector<bool> reachable = sim::worldgen::RoomsReachableFromStart(*g.entry.world);
+    EXPECT_EQ(g.unreachable_rooms.size(),
+              static_cast<size_t>(std::count(reachable.begin(), reachable.end(), false)));
+  }
+}
+
+TEST(BenchExperimentTest, BadGeneratedWorldsOptions) {
+  auto message = [](GeneratedWorldsOptions o) { return std::string(GenerateWorlds(o).status().message()); };
+  GeneratedWorldsOptions o;
+  o.count = kMaxGeneratedWorlds + 1;
+  EXPECT_THAT(message(o), HasSubstr("count: must be in [0, 1000]"));
+  o = {};
+  o.min_rooms = 1;
+  EXPECT_THAT(message(o), HasSubstr("rooms: need 2 <= min <= max <= 200, got 1..16"));
+  o = {};
+  o.min_rooms = 12;
+  o.max_rooms = 10;
+  EXPECT_THAT(message(o), HasSubstr("got 12..10"));
+  o = {};
+  o.layouts.clear();
+  EXPECT_THAT(message(o), HasSubstr("layouts"));
+  o = {};
+  o.closed_door_fraction = 1.5;
+  EXPECT_THAT(message(o), HasSubstr("closed_door_fraction"));
+  o = {};
+  o.count = 0;
+  absl::StatusOr<std::vector<GeneratedWorldEntry>> none = GenerateWorlds(o);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
 }
 
 TEST(BenchExperimentTest, RunTrialsReportsEveryTrialInPlanOrder) {

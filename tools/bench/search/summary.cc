@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
+#include <tuple>
 
 #include "absl/strings/str_format.h"
 #include "tools/bench/search/json.h"
@@ -27,6 +29,71 @@ std::string Cell(const Stats& s, double scale, int decimals) {
   return absl::StrFormat("%.*f (%.*f) [%.*f, %.*f]", decimals, s.mean * scale, decimals, s.median * scale, decimals,
                          s.ci95_low * scale, decimals, s.ci95_high * scale);
 }
+
+std::string GroupJson(const GroupSummary& g) {
+  const TrialProfile& p = g.profile;
+  return JsonObject()
+      .Str("method", g.method)
+      .Str("map", g.map_mode)
+      .Int("trials", g.trials)
+      .Int("successes", g.successes)
+      .Int("false_positives", g.false_positives)
+      .Int("errors", g.errors)
+      .Num("success_rate", g.success_rate)
+      .Raw("trajectory_m", StatsJson(g.trajectory_m))
+      .Raw("time_s", StatsJson(g.time_s))
+      .Raw("views", StatsJson(g.views))
+      .Raw("collisions", StatsJson(g.collisions))
+      .Raw("planner_cpu_s", StatsJson(g.planner_cpu_s))
+      .Raw("wall_s", JsonObject()
+                         .Num("total", p.total_s)
+                         .Num("setup", p.setup_s)
+                         .Num("sim", p.sim_s)
+                         .Num("laser", p.laser_s)
+                         .Num("render", p.render_s)
+                         .Num("detector", p.detector_s)
+                         .Num("world_model", p.world_model_s)
+                         .Num("executive", p.executive_s)
+                         .str())
+      .str();
+}
+
+bool Succeeded(const TrialResult& r) { return r.outcome != "ERROR" && r.found && r.correct; }
+
+// An episode within a map mode: world, target, start index, placement index, map mode.
+using EpisodeKey = std::tuple<std::string, std::string, int, int, std::string>;
+EpisodeKey KeyOf(const TrialResult& r) {
+  return {r.spec.world, r.spec.target, r.spec.start_index, r.spec.placement_index, MapModeName(r.spec.map_mode)};
+}
+
+PairedRatio Pair(const std::vector<TrialResult>& results, Method method, Method baseline, const std::string& mode) {
+  PairedRatio p;
+  p.method = MethodName(method);
+  p.baseline = MethodName(baseline);
+  p.map_mode = mode;
+  std::map<EpisodeKey, const TrialResult*> base;
+  for (const TrialResult& r : results) {
+    if (r.spec.method == baseline && MapModeName(r.spec.map_mode) == mode) base[KeyOf(r)] = &r;
+  }
+  std::vector<double> trajectory, time;
+  for (const TrialResult& r : results) {
+    if (r.spec.method != method || MapModeName(r.spec.map_mode) != mode) continue;
+    const auto it = base.find(KeyOf(r));
+    if (it == base.end() || r.outcome == "ERROR" || it->second->outcome == "ERROR") continue;
+    ++p.episodes;
+    const TrialResult& b = *it->second;
+    if (!Succeeded(r) || !Succeeded(b)) continue;
+    ++p.both_succeeded;
+    p.method_faster += r.time_s < b.time_s;
+    if (b.time_s > 0) time.push_back(r.time_s / b.time_s);
+    if (b.trajectory_m >= kMinRatioBaselineM) trajectory.push_back(r.trajectory_m / b.trajectory_m);
+  }
+  p.trajectory = Describe(trajectory);
+  p.time = Describe(time);
+  return p;
+}
+
+std::string StatsOrDash(const Stats& s) { return Cell(s, 1.0, 2); }
 
 }  // namespace
 
@@ -114,33 +181,7 @@ std::vector<GroupSummary> Summarize(const std::vector<TrialResult>& results) {
 
 std::string SummaryJson(const std::vector<GroupSummary>& groups, const std::string& context_members) {
   std::vector<std::string> items;
-  for (const GroupSummary& g : groups) {
-    const TrialProfile& p = g.profile;
-    items.push_back(JsonObject()
-                        .Str("method", g.method)
-                        .Str("map", g.map_mode)
-                        .Int("trials", g.trials)
-                        .Int("successes", g.successes)
-                        .Int("false_positives", g.false_positives)
-                        .Int("errors", g.errors)
-                        .Num("success_rate", g.success_rate)
-                        .Raw("trajectory_m", StatsJson(g.trajectory_m))
-                        .Raw("time_s", StatsJson(g.time_s))
-                        .Raw("views", StatsJson(g.views))
-                        .Raw("collisions", StatsJson(g.collisions))
-                        .Raw("planner_cpu_s", StatsJson(g.planner_cpu_s))
-                        .Raw("wall_s", JsonObject()
-                                           .Num("total", p.total_s)
-                                           .Num("setup", p.setup_s)
-                                           .Num("sim", p.sim_s)
-                                           .Num("laser", p.laser_s)
-                                           .Num("render", p.render_s)
-                                           .Num("detector", p.detector_s)
-                                           .Num("world_model", p.world_model_s)
-                                           .Num("executive", p.executive_s)
-                                           .str())
-                        .str());
-  }
+  for (const GroupSummary& g : groups) items.push_back(GroupJson(g));
   std::string body = "\"groups\":" + JsonArray(items);
   if (!context_members.empty()) body += "," + context_members;
   return "{" + body + "}";
@@ -166,6 +207,128 @@ std::string SummaryMarkdown(const std::vector<GroupSummary>& groups) {
     md += absl::StrFormat("| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", g.method,
                           g.map_mode, p.total_s, p.setup_s, p.sim_s, p.laser_s, p.render_s, p.detector_s,
                           p.world_model_s, p.executive_s);
+  }
+  return md;
+}
+
+std::vector<PairedRatio> PairedRatios(const std::vector<TrialResult>& results) {
+  std::vector<std::string> modes;
+  std::vector<Method> present;
+  for (const TrialResult& r : results) {
+    const std::string mode = MapModeName(r.spec.map_mode);
+    if (std::find(modes.begin(), modes.end(), mode) == modes.end()) modes.push_back(mode);
+    if (std::find(present.begin(), present.end(), r.spec.method) == present.end()) present.push_back(r.spec.method);
+  }
+  auto has = [&](Method m) { return std::find(present.begin(), present.end(), m) != present.end(); };
+  std::vector<std::pair<Method, Method>> pairs;
+  for (Method baseline : {Method::kUninformed, Method::kFrontier}) {
+    if (has(Method::kInformed) && has(baseline)) pairs.emplace_back(Method::kInformed, baseline);
+  }
+  if (has(Method::kOracle)) {
+    for (Method m : kAllMethods) {
+      if (m != Method::kOracle && has(m)) pairs.emplace_back(m, Method::kOracle);
+    }
+  }
+  std::vector<PairedRatio> out;
+  for (const std::string& mode : modes) {
+    for (const auto& [method, baseline] : pairs) {
+      PairedRatio p = Pair(results, method, baseline, mode);
+      if (p.episodes > 0) out.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+std::vector<WorldSummary> SummarizePerWorld(const std::vector<TrialResult>& results) {
+  std::vector<std::string> worlds;
+  for (const TrialResult& r : results) {
+    if (std::find(worlds.begin(), worlds.end(), r.spec.world) == worlds.end()) worlds.push_back(r.spec.world);
+  }
+  std::vector<WorldSummary> out;
+  for (const std::string& w : worlds) {
+    std::vector<TrialResult> mine;
+    for (const TrialResult& r : results) {
+      if (r.spec.world == w) mine.push_back(r);
+    }
+    out.push_back({w, Summarize(mine)});
+  }
+  return out;
+}
+
+std::string PairedRatiosJson(const std::vector<PairedRatio>& pairs) {
+  std::vector<std::string> items;
+  for (const PairedRatio& p : pairs) {
+    items.push_back(JsonObject()
+                        .Str("method", p.method)
+                        .Str("baseline", p.baseline)
+                        .Str("map", p.map_mode)
+                        .Int("episodes", p.episodes)
+                        .Int("both_succeeded", p.both_succeeded)
+                        .Int("method_faster", p.method_faster)
+                        .Raw("trajectory_ratio", StatsJson(p.trajectory))
+                        .Raw("time_ratio", StatsJson(p.time))
+                        .str());
+  }
+  return JsonArray(items);
+}
+
+std::string PairedRatiosMarkdown(const std::vector<PairedRatio>& pairs) {
+  if (pairs.empty()) return "";
+  std::string md =
+      "Per episode, method ÷ baseline over the episodes both found the target (each episode normalised by its own "
+      "floor; trajectory where the baseline drove at least 0.1 m):\n\n"
+      "| method ÷ baseline | map | both found / episodes | trajectory ratio: mean (median) [95% CI] "
+      "| time ratio: mean (median) [95% CI] | method faster |\n|---|---|---|---|---|---|\n";
+  for (const PairedRatio& p : pairs) {
+    md += absl::StrFormat("| %s ÷ %s | %s | %d/%d | %s | %s | %d/%d |\n", p.method, p.baseline, p.map_mode,
+                          p.both_succeeded, p.episodes, StatsOrDash(p.trajectory), StatsOrDash(p.time),
+                          p.method_faster, p.both_succeeded);
+  }
+  return md;
+}
+
+std::string PerWorldJson(const std::vector<WorldSummary>& worlds) {
+  std::vector<std::string> items;
+  for (const WorldSummary& w : worlds) {
+    std::vector<std::string> groups;
+    for (const GroupSummary& g : w.groups) groups.push_back(GroupJson(g));
+    items.push_back(JsonObject().Str("world", w.world).Raw("groups", JsonArray(groups)).str());
+  }
+  return JsonArray(items);
+}
+
+std::string PerWorldMarkdown(const std::vector<WorldSummary>& worlds) {
+  if (worlds.size() < 2) return "";
+  std::vector<std::pair<std::string, std::string>> columns;  // (method, map mode), in order of first appearance
+  for (const WorldSummary& w : worlds) {
+    for (const GroupSummary& g : w.groups) {
+      const std::pair<std::string, std::string> c{g.method, g.map_mode};
+      if (std::find(columns.begin(), columns.end(), c) == columns.end()) columns.push_back(c);
+    }
+  }
+  std::string md = absl::StrFormat(
+      "Per world (%d worlds): found/trials, and the successes' mean trajectory (m) and time (min):\n\n| world |",
+      static_cast<int>(worlds.size()));
+  for (const auto& [method, mode] : columns) md += absl::StrFormat(" %s, %s |", method, mode);
+  md += "\n|---|";
+  for (size_t i = 0; i < columns.size(); ++i) md += "---|";
+  md += "\n";
+  for (const WorldSummary& w : worlds) {
+    md += "| " + w.world + " |";
+    for (const auto& [method, mode] : columns) {
+      const auto g = std::find_if(w.groups.begin(), w.groups.end(), [&](const GroupSummary& x) {
+        return x.method == method && x.map_mode == mode;
+      });
+      if (g == w.groups.end()) {
+        md += " |";
+      } else if (g->successes == 0) {
+        md += absl::StrFormat(" %d/%d |", g->successes, g->trials);
+      } else {
+        md += absl::StrFormat(" %d/%d, %.1f m, %.1f min |", g->successes, g->trials, g->trajectory_m.mean,
+                              g->time_s.mean / 60);
+      }
+    }
+    md += "\n";
   }
   return md;
 }

@@ -125,6 +125,94 @@ TEST(BenchSummaryTest, JsonAndMarkdown) {
   EXPECT_THAT(md, HasSubstr("| frontier | unknown | 1 | 0/1 (0%) | – | – |"));
 }
 
+// An episode's trial: world, placement index, method, outcome, trajectory and time.
+TrialResult EpisodeTrial(const std::string& world, int placement, Method method, bool found, double trajectory_m,
+                         double time_s) {
+  TrialResult r = Trial(method, found ? "FOUND" : "TIMED_OUT", found, trajectory_m, time_s);
+  r.spec.world = world;
+  r.spec.placement_index = placement;
+  return r;
+}
+
+TEST(BenchSummaryTest, PairedRatiosComparePerEpisode) {
+  // Two worlds of very different sizes: per episode, informed takes half the
+  // uninformed's time in both, though the pooled means are dominated by the big one.
+  const std::vector<TrialResult> results = {
+      EpisodeTrial("small", 0, Method::kInformed, true, 10, 100),
+      EpisodeTrial("small", 0, Method::kUninformed, true, 20, 200),
+      EpisodeTrial("small", 0, Method::kOracle, true, 5, 50),
+      EpisodeTrial("big", 0, Method::kInformed, true, 100, 1000),
+      EpisodeTrial("big", 0, Method::kUninformed, true, 200, 2000),
+      EpisodeTrial("big", 0, Method::kOracle, true, 0, 40),  // at its view from the start
+      // Not both found: counted as an episode, not in the ratios.
+      EpisodeTrial("big", 1, Method::kInformed, true, 50, 500),
+      EpisodeTrial("big", 1, Method::kUninformed, false, 300, 4800),
+      EpisodeTrial("big", 1, Method::kOracle, true, 10, 80),
+  };
+  const std::vector<PairedRatio> pairs = PairedRatios(results);
+  // informed ÷ uninformed, then informed ÷ oracle and uninformed ÷ oracle.
+  ASSERT_EQ(pairs.size(), 3u);
+  const PairedRatio& iu = pairs[0];
+  EXPECT_EQ(iu.method, "informed");
+  EXPECT_EQ(iu.baseline, "uninformed");
+  EXPECT_EQ(iu.map_mode, "unknown");
+  EXPECT_EQ(iu.episodes, 3);
+  EXPECT_EQ(iu.both_succeeded, 2);
+  EXPECT_EQ(iu.method_faster, 2);
+  EXPECT_EQ(iu.time.n, 2);
+  EXPECT_DOUBLE_EQ(iu.time.mean, 0.5);
+  EXPECT_DOUBLE_EQ(iu.time.ci95_low, 0.5);
+  EXPECT_DOUBLE_EQ(iu.trajectory.median, 0.5);
+  EXPECT_EQ(pairs[1].method, "informed");
+  EXPECT_EQ(pairs[1].baseline, "oracle");
+  EXPECT_EQ(pairs[1].both_succeeded, 3);
+  // The oracle drove 0 m on one episode: no trajectory ratio there, a time ratio.
+  EXPECT_EQ(pairs[1].trajectory.n, 2);
+  EXPECT_EQ(pairs[1].time.n, 3);
+  EXPECT_DOUBLE_EQ(pairs[1].time.median, 25.0 / 4.0);  // 2, 6.25, 25
+  EXPECT_EQ(pairs[2].method, "uninformed");
+  EXPECT_EQ(pairs[2].both_succeeded, 2);
+  EXPECT_EQ(pairs[2].method_faster, 0);
+  // A method alone has no pairs; errors do not pair.
+  EXPECT_TRUE(PairedRatios({EpisodeTrial("w", 0, Method::kInformed, true, 1, 1)}).empty());
+  TrialResult error = EpisodeTrial("w", 0, Method::kUninformed, false, 0, 0);
+  error.outcome = "ERROR";
+  EXPECT_TRUE(PairedRatios({EpisodeTrial("w", 0, Method::kInformed, true, 1, 1), error}).empty());
+
+  const std::string md = PairedRatiosMarkdown(pairs);
+  EXPECT_THAT(md, HasSubstr("| informed ÷ uninformed | unknown | 2/3 | 0.50 (0.50) [0.50, 0.50] | 0.50 (0.50)"));
+  EXPECT_THAT(md, HasSubstr("| 2/2 |"));
+  const google::protobuf::Struct json = ParseJson("{\"paired\":" + PairedRatiosJson(pairs) + "}");
+  const auto& first = json.fields().at("paired").list_value().values(0).struct_value().fields();
+  EXPECT_EQ(first.at("baseline").string_value(), "uninformed");
+  EXPECT_DOUBLE_EQ(first.at("time_ratio").struct_value().fields().at("mean").number_value(), 0.5);
+  EXPECT_DOUBLE_EQ(first.at("both_succeeded").number_value(), 2);
+}
+
+TEST(BenchSummaryTest, PerWorldBreakdown) {
+  const std::vector<TrialResult> results = {
+      EpisodeTrial("a", 0, Method::kInformed, true, 10, 120),  EpisodeTrial("a", 0, Method::kOracle, true, 5, 60),
+      EpisodeTrial("b", 0, Method::kInformed, false, 80, 900), EpisodeTrial("b", 0, Method::kOracle, true, 7, 90),
+      EpisodeTrial("a", 1, Method::kInformed, true, 30, 240),
+  };
+  const std::vector<WorldSummary> worlds = SummarizePerWorld(results);
+  ASSERT_EQ(worlds.size(), 2u);
+  EXPECT_EQ(worlds[0].world, "a");
+  ASSERT_EQ(worlds[0].groups.size(), 2u);
+  EXPECT_EQ(worlds[0].groups[0].trials, 2);
+  EXPECT_DOUBLE_EQ(worlds[0].groups[0].trajectory_m.mean, 20);
+  EXPECT_EQ(worlds[1].groups[0].successes, 0);
+  const std::string md = PerWorldMarkdown(worlds);
+  EXPECT_THAT(md, HasSubstr("Per world (2 worlds)"));
+  EXPECT_THAT(md, HasSubstr("| world | informed, unknown | oracle, unknown |"));
+  EXPECT_THAT(md, HasSubstr("| a | 2/2, 20.0 m, 3.0 min | 1/1, 5.0 m, 1.0 min |"));
+  EXPECT_THAT(md, HasSubstr("| b | 0/1 | 1/1, 7.0 m, 1.5 min |"));
+  EXPECT_EQ(PerWorldMarkdown({worlds[0]}), "");  // one world: the main table says it all
+  const google::protobuf::Struct json = ParseJson("{\"per_world\":" + PerWorldJson(worlds) + "}");
+  EXPECT_EQ(json.fields().at("per_world").list_value().values(1).struct_value().fields().at("world").string_value(),
+            "b");
+}
+
 TEST(BenchSummaryTest, TrialJsonLineHasTheDesignFields) {
   TrialResult r = Trial(Method::kUninformed, "FOUND", true, 42.5, 600);
   r.spec.seed = 123;
