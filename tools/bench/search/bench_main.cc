@@ -290,7 +290,7 @@ int Run(int argc, char** argv) {
                   "and a target placed there cannot be found, as the kitchen of the paper's Fig. 11 c)");
   flags.AddString("targets", &targets, "comma-separated target labels: cereal_box, stapler, mug");
   flags.AddInt("starts", &starts, "start poses per world (the first is the world's robot.start)");
-  flags.AddInt("placements", &placements, "target placements per world, target and start pose");
+  flags.AddInt("placements", &placements, "target placements per world, target and start pose (drawn by the paper's rules; a placement no reachable pose lets the camera see is drawn again)");
   flags.AddString("map-modes", &map_modes,
                   "comma-separated: unknown (the robot explores), known (it starts from the map of an earlier run "
                   "of the world: one mapping run per world builds it into --maps-dir, or reuses it)");
@@ -436,6 +436,15 @@ int Run(int argc, char** argv) {
   if (spec.methods.empty() || spec.targets.empty() || spec.worlds.empty() || spec.map_modes.empty()) {
     return Usage("--methods, --targets, --worlds (or --generated) and --map-modes need at least one entry each");
   }
+  absl::StatusOr<TrialResources> resources = LoadTrialResources(robot_config, commonsense, learned);
+  if (!resources.ok()) return Usage(std::string(resources.status().message()));
+  resources->bench_robot.view_processing_s = view_processing_s;
+  resources->found_tolerance_m = tolerance_m;
+  resources->executive.reward_s = reward_s;
+  resources->world_model.costmap.robot_radius_m = costmap_radius_m;
+  resources->world_model.place_map_period_s = place_map_period_s;
+  // Only targets some reachable pose lets the camera see (the oracle's views).
+  spec.placement_check = SeeablePlacementCheck(*resources);
   std::vector<SkippedEpisodes> skipped;
   absl::StatusOr<std::vector<TrialSpec>> trials = PlanTrials(spec, &skipped);
   if (!trials.ok()) return Usage(std::string(trials.status().message()));
@@ -492,13 +501,6 @@ int Run(int argc, char** argv) {
   std::ofstream summary_md(summary_md_path, std::ios::trunc);
   if (!summary_md) return Usage("--summary-md: cannot write " + summary_md_path);
 
-  absl::StatusOr<TrialResources> resources = LoadTrialResources(robot_config, commonsense, learned);
-  if (!resources.ok()) return Usage(std::string(resources.status().message()));
-  resources->bench_robot.view_processing_s = view_processing_s;
-  resources->found_tolerance_m = tolerance_m;
-  resources->executive.reward_s = reward_s;
-  resources->world_model.costmap.robot_radius_m = costmap_radius_m;
-  resources->world_model.place_map_period_s = place_map_period_s;
 
   // One trial per thread, single-threaded inside: its CPU time is its own.
   cv::setNumThreads(1);

@@ -4,11 +4,13 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace avs::bench {
 namespace {
@@ -98,6 +100,7 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec, st
   if (spec.starts < 1 || spec.placements < 1) {
     return absl::InvalidArgumentError("starts and placements must be >= 1");
   }
+  if (spec.max_placement_draws < 1) return absl::InvalidArgumentError("max_placement_draws must be >= 1");
   if (!(spec.time_limit_s > 0) || !std::isfinite(spec.time_limit_s)) {
     return absl::InvalidArgumentError("the time limit must be a positive number of seconds");
   }
@@ -117,6 +120,17 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec, st
           std::mt19937_64 rng(seed);
           absl::StatusOr<sim::ObjectSpec> placement =
               sim::SampleObjectPlacement(*w.world, *label, "target", PaperTargetRooms(*label), rng);
+          // Draws the check refuses are drawn again from the same stream.
+          for (int draw = 1; placement.ok() && spec.placement_check; ++draw) {
+            const absl::Status refused = spec.placement_check(w, *start, *placement);
+            if (refused.ok()) break;
+            if (draw >= spec.max_placement_draws) {
+              placement = absl::NotFoundError(absl::StrCat("none of ", draw, " placements drawn passed the check (the last on ",
+                                                           placement->on.value_or("a given position"), ": ", refused.message(), ")"));
+              break;
+            }
+            placement = sim::SampleObjectPlacement(*w.world, *label, "target", PaperTargetRooms(*label), rng);
+          }
           if (!placement.ok()) {
             if (skipped == nullptr) {
               return absl::NotFoundError(absl::StrCat("world '", w.name, "': cannot place the ", target,
@@ -150,6 +164,46 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec, st
     }
   }
   return trials;
+}
+
+PlacementCheck SeeablePlacementCheck(const TrialResources& resources) {
+  struct Cache {
+    std::mutex mu;
+    std::map<std::string, std::shared_ptr<const absl::StatusOr<offboard::mapping::Costmap>>> costmaps;
+  };
+  auto cache = std::make_shared<Cache>();
+  const onboard::app::CameraConfig cameras = resources.robot.cameras;
+  const OracleOptions options = resources.oracle;
+  return [cache, cameras, options](const WorldEntry& w, const sim::Pose2& start,
+                                   const sim::ObjectSpec& placement) -> absl::Status {
+    if (w.world == nullptr) return absl::InvalidArgumentError(absl::StrCat("world '", w.name, "' is not loaded"));
+    std::shared_ptr<const absl::StatusOr<offboard::mapping::Costmap>> costmap;
+    {
+      std::lock_guard<std::mutex> lock(cache->mu);
+      auto& slot = cache->costmaps[w.name];
+      // The target stands on furniture: the world without it has the same floor.
+      if (slot == nullptr) {
+        slot = std::make_shared<const absl::StatusOr<offboard::mapping::Costmap>>(GroundTruthCostmap(*w.world, options));
+      }
+      costmap = slot;
+    }
+    if (!costmap->ok()) return costmap->status();
+    absl::StatusOr<sim::World> with = sim::WithObjects(*w.world, {placement});
+    if (!with.ok()) return with.status();
+    const int target = with->FindObject(placement.id);
+    if (target < 0) return absl::InternalError("the placed target is not in the world");
+    const std::vector<OracleView> views = ViewsOfTarget(*with, target, cameras, **costmap, options);
+    if (views.empty()) {
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "no pose within %.1f m lets the camera see one of its faces", options.camera.max_range_m));
+    }
+    absl::StatusOr<OraclePlan> plan = PlanNearestView(**costmap, views, start, {}, options);
+    if (!plan.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat(views.size(), " poses see it, none reachable from the start: ", plan.status().message()));
+    }
+    return absl::OkStatus();
+  };
 }
 
 absl::Status ValidateGeneratedWorldsOptions(const GeneratedWorldsOptions& o) {

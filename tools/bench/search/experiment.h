@@ -54,6 +54,13 @@ struct ExperimentSpec {
   std::vector<MapMode> map_modes{MapMode::kUnknown};
   uint64_t seed = 1;
   double time_limit_s = 1800;  // simulated, per trial
+  // Whether a drawn placement counts (e.g. SeeablePlacementCheck, trial.h: some
+  // pose the robot can reach from the start lets its camera see the target).
+  // A placement it refuses is drawn again from the episode's stream, up to
+  // max_placement_draws times; empty: every placement the rules allow counts.
+  std::function<absl::Status(const WorldEntry& world, const sim::Pose2& start, const sim::ObjectSpec& placement)>
+      placement_check;  // see PlacementCheck below
+  int max_placement_draws = 50;
 };
 
 // The paper's rooms for a target: where it may be placed.
@@ -67,7 +74,8 @@ uint64_t EpisodeSeed(uint64_t base_seed, const std::string& world, const std::st
 absl::StatusOr<sim::Pose2> StartPose(const sim::World& world, uint64_t base_seed, int index);
 
 // Episodes left out because their target could not be placed by the paper's
-// rules (e.g. a cereal box in a world without a kitchen), per (world, target).
+// rules (e.g. a cereal box in a world without a kitchen), or no placement drawn
+// passed the placement check, per (world, target).
 struct SkippedEpisodes {
   std::string world, target;
   int episodes = 0;    // (start, placement) pairs left out
@@ -82,6 +90,17 @@ struct SkippedEpisodes {
 // may then be empty).
 absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec,
                                                   std::vector<SkippedEpisodes>* skipped = nullptr);
+
+// The placement check avs-bench uses: a target counts if the oracle could see it
+// — some view ViewsOfTarget (oracle.h) finds with the resources' cameras and
+// oracle options, on the world's ground-truth costmap, is reachable from the
+// start (PlanNearestView). The rules alone also put a mug at the back of a
+// bookcase's bottom shelf or a stapler in the middle of a wide table, where no
+// method's camera can see it, so every method fails and the episode measures
+// nothing; a target behind a closed door is refused the same way. Each world's
+// costmap is built once and kept (thread-safe).
+using PlacementCheck = std::function<absl::Status(const WorldEntry&, const sim::Pose2&, const sim::ObjectSpec&)>;
+PlacementCheck SeeablePlacementCheck(const TrialResources& resources);
 
 // How many generated worlds an experiment may ask for, and the room range:
 // from 2 rooms the generator's default mix (worldgen::DefaultCategoryCounts)

@@ -214,6 +214,95 @@ TEST(BenchExperimentTest, UnplaceableTargetsAreSkippedWithANote) {
   EXPECT_EQ(skipped[0].episodes, 8);
 }
 
+// A placement the check refuses is drawn again from the episode's stream: the
+// plan keeps its size, no refused placement is in it, placements the check
+// accepts stay as they were, and a check that refuses everything leaves the
+// episodes out with its reason.
+TEST(BenchExperimentTest, PlacementsTheCheckRefusesAreDrawnAgain) {
+  ExperimentSpec spec = CasFloor();
+  spec.methods = {Method::kInformed};
+  absl::StatusOr<std::vector<TrialSpec>> plain = PlanTrials(spec);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  int checked = 0;
+  spec.placement_check = [&](const WorldEntry& w, const sim::Pose2&, const sim::ObjectSpec& p) {
+    ++checked;
+    EXPECT_EQ(w.name, "cas_floor");
+    const std::string on = p.on.value_or("");
+    return on.find("desk") == std::string::npos ? absl::OkStatus() : absl::FailedPreconditionError("on a desk");
+  };
+  absl::StatusOr<std::vector<TrialSpec>> checked_plan = PlanTrials(spec);
+  ASSERT_TRUE(checked_plan.ok()) << checked_plan.status();
+  ASSERT_EQ(checked_plan->size(), plain->size());
+  int redrawn = 0;
+  for (size_t i = 0; i < plain->size(); ++i) {
+    const TrialSpec& a = (*plain)[i];
+    const TrialSpec& b = (*checked_plan)[i];
+    EXPECT_EQ(b.placement.on.value_or("").find("desk"), std::string::npos) << b.placement.on.value_or("");
+    EXPECT_EQ(a.seed, b.seed) << "the episode's seed does not change";
+    if (a.placement.on.value_or("").find("desk") == std::string::npos) {
+      EXPECT_EQ(a.placement.on, b.placement.on);
+      EXPECT_EQ(a.placement.offset.x, b.placement.offset.x);
+    } else {
+      ++redrawn;
+    }
+  }
+  EXPECT_GT(redrawn, 0) << "cas_floor's staplers and mugs go on desks with these seeds";
+  EXPECT_GE(checked, static_cast<int>(plain->size()) + redrawn);
+
+  spec.placement_check = [](const WorldEntry&, const sim::Pose2&, const sim::ObjectSpec&) {
+    return absl::FailedPreconditionError("never");
+  };
+  spec.max_placement_draws = 3;
+  std::vector<SkippedEpisodes> skipped;
+  absl::StatusOr<std::vector<TrialSpec>> none = PlanTrials(spec, &skipped);
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_TRUE(none->empty());
+  ASSERT_EQ(skipped.size(), 3u);  // per target
+  EXPECT_EQ(skipped[0].episodes, 8);
+  EXPECT_THAT(skipped[0].reason, HasSubstr("none of 3 placements drawn passed the check"));
+  EXPECT_THAT(skipped[0].reason, HasSubstr("never"));
+  EXPECT_EQ(PlanTrials(spec).status().code(), absl::StatusCode::kNotFound);
+  spec.max_placement_draws = 0;
+  EXPECT_EQ(PlanTrials(spec).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// avs-bench's check: a cereal box on the kitchen table of three_rooms (where the
+// scenario tests put it) counts; with the kitchen door closed no pose that sees
+// it can be reached; and with a detection range below the views' clearance no
+// pose sees it.
+TEST(BenchExperimentTest, SeeablePlacementCheckWantsAViewTheRobotCanReach) {
+  absl::StatusOr<TrialResources> resources = LoadTrialResources("firmware_config/robot.yaml");
+  ASSERT_TRUE(resources.ok()) << resources.status();
+  const PlacementCheck check = SeeablePlacementCheck(*resources);
+  const WorldEntry open{"three_rooms", Load("three_rooms")};
+  const sim::Pose2 start{{1.0, 5.0}, 0.0};
+  sim::ObjectSpec box;
+  box.id = "target";
+  box.label = sim::ObjectLabel::kCerealBox;
+  box.on = "k_table";
+  box.offset = {0.35, 0.0};
+  box.yaw_rad = 1.5708;
+  EXPECT_TRUE(check(open, start, box).ok()) << check(open, start, box);
+  sim::WorldSpec closed_spec = open.world->spec();
+  closed_spec.name = "three_rooms_closed";
+  for (sim::DoorSpec& d : closed_spec.doors) {
+    if (d.id == "d_kitchen") d.open = false;
+  }
+  absl::StatusOr<sim::World> closed = sim::BuildWorld(closed_spec);
+  ASSERT_TRUE(closed.ok()) << closed.status();
+  const WorldEntry shut{"three_rooms_closed", std::make_shared<const sim::World>(*std::move(closed))};
+  const absl::Status behind = check(shut, start, box);
+  EXPECT_EQ(behind.code(), absl::StatusCode::kFailedPrecondition) << behind;
+  EXPECT_THAT(std::string(behind.message()), HasSubstr("none reachable from the start"));
+  // A detection range shorter than the views' clearance to the table: no pose is near enough.
+  TrialResources short_sighted = *resources;
+  short_sighted.oracle.camera.max_range_m = 0.45;
+  short_sighted.oracle.camera.min_range_m = 0.1;
+  const absl::Status unseen = SeeablePlacementCheck(short_sighted)(open, start, box);
+  EXPECT_EQ(unseen.code(), absl::StatusCode::kFailedPrecondition) << unseen;
+  EXPECT_THAT(std::string(unseen.message()), HasSubstr("lets the camera see"));
+}
+
 TEST(BenchExperimentTest, GeneratedWorldOptionsFollowTheRule) {
   GeneratedWorldsOptions o;
   o.count = 20;
