@@ -61,6 +61,14 @@ drives:
   drive_heartbeat_period_s: 0.1 # the drives' 0x1017
   drive_heartbeat_timeout_s: 0.3 # the drives' 0x1016 consumer time for our heartbeat
   master_node_id: 127
+  # A transient communication fault (EMCY 0x8110 CAN overrun, 0x8120 error passive,
+  # 0x8130 heartbeat lost, 0x8140 bus-off recovered; or a drive's heartbeat lost here)
+  # is reset by the master itself once the cause has been gone for max(heartbeat_timeout_s,
+  # drive_heartbeat_timeout_s): e.g. after avs-onboard paused longer than the drives'
+  # 0x1016 time. Every other fault (over-current, over-temperature, following error, a
+  # reboot, ...) stays latched until a person resets it.
+  auto_reset_comm_faults: true
+  max_fault_resets_per_min: 3   # per axis in any 60 s (1..60); beyond that it stays latched
   axes:
     - {name: left, node_id: 1, encoder_counts_per_rev: 4096, gear_ratio: 24, max_velocity_radps: 12}
     - {name: right, node_id: 2, encoder_counts_per_rev: 4096, gear_ratio: 24, invert: true, max_velocity_radps: 12}

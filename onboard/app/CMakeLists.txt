@@ -7,7 +7,11 @@ avs_cc_library(NAME robot_config
 avs_cc_library(NAME drive_base
   SRCS drive_base.cc
   HDRS drive_base.h
-  DEPS avs::control avs::canopen avs::can avs::status)
+  DEPS avs::control avs::canopen avs::can avs::status avs::spsc_queue Threads::Threads)
+# The control loop over DriveBase and the simulated drives on the in-process
+# bus: a paused master's EMCY 0x8130 is reset by itself, other faults are not.
+avs_cc_test(NAME drive_base_test SRCS drive_base_test.cc
+  DEPS avs::drive_base avs::control avs::canopen avs::sim_drives avs::can avs::spsc_queue avs::allocation_counter)
 
 # The robot's camera geometry and the camera interface the perception side uses.
 avs_cc_library(NAME camera_rig

@@ -7,9 +7,12 @@
 namespace avs::onboard::app {
 
 using drivers::canopen::DriveIoResult;
+using drivers::canopen::RecoveryEvent;
 
-DriveBase::DriveBase(drivers::canopen::DrivesConfig config, hal::CanBusInterface* bus)
-    : bus_(bus), drives_(std::move(config), bus) {}
+DriveBase::DriveBase(drivers::canopen::DrivesConfig config, hal::CanBusInterface* bus, LogSink log)
+    : bus_(bus), drives_(std::move(config), bus), log_(std::move(log)) {}
+
+DriveBase::~DriveBase() { StopLog(); }
 
 absl::Status DriveBase::Configure() {
   AVS_RETURN_IF_ERROR(drives_.Configure());
@@ -29,14 +32,50 @@ absl::Status DriveBase::Activate() {
   // must not count as drive silence.
   start_pending_ = true;
   active_ = true;
+  if (log_ && !logging_.exchange(true)) log_thread_ = std::thread([this] { LogLoop(); });
   return absl::OkStatus();
 }
 
 void DriveBase::Deactivate() {
-  if (!active_) return;
-  active_ = false;
-  drives_.Deactivate().IgnoreError();  // best effort: a final quick stop
-  bus_->Deactivate().IgnoreError();
+  if (active_) {
+    active_ = false;
+    drives_.Deactivate().IgnoreError();  // best effort: a final quick stop
+    bus_->Deactivate().IgnoreError();
+  }
+  StopLog();
+}
+
+std::string DriveBase::Describe(const RecoveryEvent& event) const {
+  const size_t axis = event.axis;
+  return drivers::canopen::DescribeRecoveryEvent(
+      event, axis < drives_.config().axes.size() ? drives_.config().axes[axis].name : std::string("?"));
+}
+
+void DriveBase::DrainToLog() {
+  RecoveryEvent e;
+  while (events_.TryPop(&e)) log_(Describe(e));
+}
+
+void DriveBase::LogLoop() {
+  std::unique_lock<std::mutex> lock(log_mu_);
+  while (logging_.load()) {
+    lock.unlock();
+    DrainToLog();
+    lock.lock();
+    // Events are rare: look ten times a second, and at once when stopping.
+    log_cv_.wait_for(lock, std::chrono::milliseconds(100), [this] { return !logging_.load(); });
+  }
+  lock.unlock();
+  DrainToLog();  // what the last cycles produced
+}
+
+void DriveBase::StopLog() {
+  {
+    std::lock_guard<std::mutex> lock(log_mu_);
+    if (!logging_.exchange(false)) return;
+  }
+  log_cv_.notify_all();
+  if (log_thread_.joinable()) log_thread_.join();
 }
 
 control::IoResult DriveBase::Read(double now_s, double, control::WheelFeedback* out) noexcept {
@@ -59,6 +98,7 @@ control::IoResult DriveBase::Read(double now_s, double, control::WheelFeedback* 
   out->right_radps = right.velocity_radps;
   out->enabled = s.all_enabled;
   out->fault = s.stop_latched || s.faulted_axes != 0;
+  out->fault_recovering = s.recovering;
   out->heartbeat_lost = false;
   out->emcy_code = 0;
   for (size_t i = 0; i < drives_.axis_count(); ++i) {
@@ -85,6 +125,9 @@ control::IoResult DriveBase::Write(double now_s, double period_s, double left_ra
   }
   drives_.SetWheelVelocities(std::span<const double>(wheels.data(), drives_.axis_count()));
   const DriveIoResult r = drives_.Write(ToNs(now_s), ToNs(period_s));
+  for (const RecoveryEvent& e : drives_.recovery_events()) {
+    if (!events_.TryPush(e)) events_lost_.fetch_add(1, std::memory_order_relaxed);
+  }
   return r == DriveIoResult::kOk ? control::IoResult::kOk : control::IoResult::kError;
 }
 

@@ -368,6 +368,13 @@ int Run(int argc, char** argv) {
               << (closed.ok() ? "" : ": " + std::string(closed.message())) << std::endl;
   }
   std::cout << "avs-onboard: commands stopped by the control loop: " << StopCounts(loop) << std::endl;
+  if (sim_base != nullptr && sim_base->drive_base() != nullptr) {
+    const app::DriveBase& drive_base = *sim_base->drive_base();
+    const drivers::canopen::DriveSystemStatus& ds = drive_base.drives().status();
+    std::cout << "avs-onboard: drives: " << ds.stop_events << " fault stops, " << ds.auto_fault_resets
+              << " automatic fault resets (" << ds.auto_fault_reset_failures << " did not take), "
+              << ds.faults_left_latched << " faults left latched (each logged with why)" << std::endl;
+  }
   std::cout << "avs-onboard: stopped (collisions: " << (sim_base ? sim_base->collisions() : 0) << ", link connects: "
             << link.stats().connects.load() << ")" << std::endl;
   return 0;

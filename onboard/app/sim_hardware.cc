@@ -93,7 +93,10 @@ absl::Status SimBase::Configure() {
   if (!robot.ok()) return absl::InvalidArgumentError(absl::StrCat(config_.source_file, ": ", robot.status().message()));
   robot_ = std::move(*robot);
   AVS_ASSIGN_OR_RETURN(master_bus_, hal::CreateCanBus(config_.can, in_process));
-  drive_base_ = std::make_unique<DriveBase>(config_.drives, master_bus_.get());
+  // Automatic fault resets (and faults left for a person) go to the log.
+  drive_base_ = std::make_unique<DriveBase>(config_.drives, master_bus_.get(), [](const std::string& line) {
+    std::fprintf(stderr, "avs-onboard: %s\n", line.c_str());
+  });
   return drive_base_->Configure();
 }
 

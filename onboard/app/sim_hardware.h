@@ -10,6 +10,8 @@
 // follows the wheel speeds they report. Either way the control loop's odometry
 // comes from the drives' encoder TPDOs; the body's true motion has wheel slip
 // (odometry noise per the config) and stops at obstacles (counted collisions).
+// The drive master resets transient communication faults by itself
+// (drives.auto_reset_comm_faults; see DriveBase) and logs each reset to stderr.
 // Laser: a thread at 10 Hz casts the URG-like scan (sim::LaserSim: 240°, 0.36°,
 // 5.6 m, range noise) from the true pose and hands it to the loop (SPSC) and to
 // the link — as a real laser driver's thread would.

@@ -445,6 +445,14 @@ void ControlLoop::Step(double now_s) noexcept {
   const bool base_io_error = base_io == IoResult::kError;
   const bool fault = feedback_.fault || base_io_error;
   const bool quick_stop = heartbeat_lost || fault;
+  // A drive stop ends the command active when it comes. While the base then
+  // resets a transient communication fault by itself, later commands are held
+  // at zero velocity (like drives still coming up) instead of being aborted;
+  // a fault that needs a person, or a recovery that gives up, aborts them.
+  const bool drive_stop_onset = quick_stop && !drive_stop_prev_;
+  drive_stop_prev_ = quick_stop;
+  const bool drive_recovering = feedback_.fault_recovering && !base_io_error;
+  const bool drive_abort = quick_stop && (drive_stop_onset || !drive_recovering);
   // A short link outage only pauses the path (the server's session resumes);
   // a long one, a stale laser or a drive fault ends it.
   const bool link_lost = link_silent_s > config_.link_abort_s;
@@ -453,7 +461,7 @@ void ControlLoop::Step(double now_s) noexcept {
     w = 0;
     const bool laser_abort = laser_stale && !laser_starting;
     if (have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView) &&
-        (link_lost || laser_abort || quick_stop)) {
+        (link_lost || laser_abort || drive_abort)) {
       // The cause: the drives first (they stop the robot hardest), then the
       // laser, then the link; whatever else held this cycle goes in `also`.
       const auto held = static_cast<uint16_t>(
@@ -462,13 +470,13 @@ void ControlLoop::Step(double now_s) noexcept {
           (feedback_.fault ? kStopFlagDriveFault : 0) | (base_io_error ? kStopFlagBaseIoError : 0));
       StopCause cause = StopCause::kLinkLost;
       uint16_t covered = kStopFlagLinkSilent | kStopFlagLinkLost;
-      if (heartbeat_lost) {
+      if (drive_abort && heartbeat_lost) {
         cause = StopCause::kDriveHeartbeatLost;
         covered = kStopFlagHeartbeatLost;
-      } else if (feedback_.fault) {
+      } else if (drive_abort && feedback_.fault) {
         cause = StopCause::kDriveFault;
         covered = kStopFlagDriveFault;
-      } else if (base_io_error) {
+      } else if (drive_abort && base_io_error) {
         cause = StopCause::kBaseIoError;
         covered = kStopFlagBaseIoError;
       } else if (laser_abort) {

@@ -24,7 +24,10 @@
 //  - server link silent beyond `link_timeout_s` → zero velocity in the same cycle
 //    (the path resumes if the link returns within `link_abort_s`, else it aborts);
 //  - laser older than `laser_timeout_s` → stop;
-//  - drive heartbeat lost or drive fault → quick stop of every axis.
+//  - drive heartbeat lost or drive fault → quick stop of every axis; the
+//    command active then is aborted; while the base resets a transient
+//    communication fault by itself (WheelFeedback::fault_recovering) later
+//    commands are held at zero velocity until the drives are enabled again.
 //
 // Every command the loop ends BLOCKED, ABORTED_SAFETY, TIMED_OUT or FAILED
 // carries a StopReason in its CommandDone (which check fired and the figures
@@ -204,6 +207,7 @@ class ControlLoop {
   double last_status_s_ = -1e9;
   StatusSample sample_{};
   WheelFeedback feedback_{};
+  bool drive_stop_prev_ = false;  // last cycle's quick stop (drive fault or heartbeat lost)
   uint64_t cycles_ = 0;
   std::atomic<uint64_t> overruns_{0};
   std::array<std::atomic<uint64_t>, kStopCauseCount> stops_{};

@@ -243,6 +243,61 @@ TEST(ControlLoopTest, DriveFaultQuickStops) {
   EXPECT_EQ(rig.ForwardSpeed(), 0.0);
 }
 
+TEST(ControlLoopTest, AFaultTheBaseResetsItselfAbortsTheActivePathAndHoldsTheNext) {
+  Rig rig;
+  rig.FollowTo(10.0, 0.0, 1);
+  rig.Run(2);
+  ASSERT_GT(rig.ForwardSpeed(), 0.1);
+  // The drives lost our heartbeat (EMCY 0x8130); the base resets that itself.
+  rig.base.feedback.fault = true;
+  rig.base.feedback.fault_recovering = true;
+  rig.base.feedback.emcy_code = 0x8130;
+  rig.Step();
+  CommandDone done;
+  ASSERT_TRUE(rig.done.TryPop(&done)) << "the path active when the fault came ends";
+  EXPECT_EQ(done.id, 1u);
+  EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+  EXPECT_EQ(done.reason.cause, StopCause::kDriveFault);
+  EXPECT_THAT(DescribeStop(done.reason), HasSubstr("EMCY 0x8130"));
+  // The next path arrives during the reset: held at zero velocity.
+  rig.FollowTo(10.0, 0.0, 2);
+  rig.Run(1.0);
+  EXPECT_FALSE(rig.done.TryPop(&done)) << "held, not aborted";
+  EXPECT_EQ(rig.ForwardSpeed(), 0.0);
+  EXPECT_TRUE(rig.base.quick_stop);
+  // The reset is done: it drives.
+  rig.base.feedback.fault = false;
+  rig.base.feedback.fault_recovering = false;
+  rig.base.feedback.emcy_code = 0;
+  rig.Run(1.0);
+  EXPECT_GT(rig.ForwardSpeed(), 0.1);
+  EXPECT_FALSE(rig.done.TryPop(&done));
+  EXPECT_EQ(rig.loop->stops(StopCause::kDriveFault), 1u);
+}
+
+TEST(ControlLoopTest, AHeldCommandIsAbortedWhenTheRecoveryGivesUp) {
+  Rig rig;
+  rig.base.feedback.fault = true;
+  rig.base.feedback.fault_recovering = true;
+  rig.base.feedback.emcy_code = 0x8130;
+  rig.Run(0.5);
+  rig.FollowTo(10.0, 0.0, 1);
+  rig.Run(0.5);
+  CommandDone done;
+  EXPECT_FALSE(rig.done.TryPop(&done));
+  rig.base.feedback.fault_recovering = false;  // e.g. this minute's resets are used up
+  rig.Step();
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+  EXPECT_EQ(done.reason.cause, StopCause::kDriveFault);
+  // A fault for a person aborts a new command in its first cycle.
+  rig.FollowTo(10.0, 0.0, 2);
+  rig.Step();
+  ASSERT_TRUE(rig.done.TryPop(&done));
+  EXPECT_EQ(done.id, 2u);
+  EXPECT_EQ(done.outcome, CommandOutcome::kAbortedSafety);
+}
+
 TEST(ControlLoopTest, NewCommandPreemptsTheOld) {
   Rig rig;
   rig.FollowTo(10.0, 0.0, 1);

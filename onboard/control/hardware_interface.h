@@ -24,6 +24,12 @@ struct WheelFeedback {
   double left_radps = 0;    // wheel angular velocity
   double right_radps = 0;
   bool fault = false;            // any axis in fault
+  // Every latched fault is a transient communication fault the base is
+  // resetting by itself (or will, once its cause has been gone for a hold
+  // time): `fault` stays true until the axes are clear. Commands that arrive
+  // meanwhile are held at zero velocity, not aborted; the one active when the
+  // fault came is aborted all the same.
+  bool fault_recovering = false;
   bool heartbeat_lost = false;   // any axis' heartbeat missing
   bool enabled = false;          // every axis in Operation Enabled
   uint32_t emcy_code = 0;        // last EMCY error code, 0 if none
@@ -38,7 +44,9 @@ class BaseInterface {
   // Commands wheel velocities (rad/s); `quick_stop` brakes every axis at once.
   virtual IoResult Write(double now_s, double period_s, double left_radps, double right_radps,
                          bool quick_stop) noexcept = 0;
-  // Asks faulted axes to reset (only ever on an explicit operator request).
+  // Asks faulted axes to reset (only ever on an explicit operator request;
+  // a base may reset transient communication faults itself, see
+  // WheelFeedback::fault_recovering).
   virtual void RequestFaultReset() noexcept {}
   virtual void Deactivate() = 0;
 };

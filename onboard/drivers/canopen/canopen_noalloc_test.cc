@@ -85,6 +85,8 @@ TEST(CanStackNoAllocTest, DriveSystemCycle) {
     }
     if (cycle == 200) bus.Inject(MakeEmcy(2, {kEmcyOverCurrent, 0x03, {}}));
     if (cycle == 250) system.RequestFaultReset();
+    // A heartbeat EMCY: reset by the system itself after the hold time.
+    if (cycle == 340) bus.Inject(MakeEmcy(1, {kEmcyHeartbeat, 0x11, {}}));
     now += milliseconds(10);
     const double w[] = {0.5, -0.5};
     AllocationCounter counter;
@@ -97,7 +99,10 @@ TEST(CanStackNoAllocTest, DriveSystemCycle) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(system.status().frames_received, 0u);
-  EXPECT_EQ(system.status().stop_events, 1u) << "the EMCY path ran";
+  EXPECT_EQ(system.status().stop_events, 2u) << "the EMCY paths ran";
+  EXPECT_EQ(system.status().auto_fault_resets, 1u) << "the automatic reset ran";
+  EXPECT_EQ(system.status().faults_left_latched, 1u) << "the over-current was left for a person";
+  EXPECT_FALSE(system.status().stop_latched);
 }
 
 TEST(CanStackNoAllocTest, InProcessBusSendReceive) {

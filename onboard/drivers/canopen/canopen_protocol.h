@@ -83,9 +83,30 @@ inline constexpr uint16_t kEmcyOverCurrent = 0x2310;  // continuous over-current
 inline constexpr uint16_t kEmcyDcLinkOverVoltage = 0x3210;
 inline constexpr uint16_t kEmcyDcLinkUnderVoltage = 0x3220;
 inline constexpr uint16_t kEmcyOverTemperature = 0x4310;  // drive temperature
-inline constexpr uint16_t kEmcyCommunication = 0x8100;
-inline constexpr uint16_t kEmcyHeartbeat = 0x8130;  // life guard or heartbeat error
+inline constexpr uint16_t kEmcyCommunication = 0x8100;    // generic communication error
+inline constexpr uint16_t kEmcyCanOverrun = 0x8110;       // CAN overrun (objects lost)
+inline constexpr uint16_t kEmcyCanErrorPassive = 0x8120;  // CAN in error passive mode
+inline constexpr uint16_t kEmcyHeartbeat = 0x8130;        // life guard or heartbeat error
+inline constexpr uint16_t kEmcyBusOffRecovered = 0x8140;  // recovered from bus off
 inline constexpr uint16_t kEmcyFollowingError = 0x8611;
+
+// The communication errors (CiA 301 Table 21, class 0x81xx) that go away
+// with their cause: a lost or late frame, not a broken device. They are the
+// faults the drive master may reset on its own (fault_recovery.h); every
+// other code, 0x8100 "communication, generic" and 0x8150 "CAN-ID collision"
+// included, needs a person.
+//   0x8110 CAN overrun (objects lost)
+//   0x8120 CAN in error passive mode
+//   0x8130 life guard error or heartbeat error
+//   0x8140 recovered from bus off
+inline constexpr std::array<uint16_t, 4> kTransientCommunicationEmcyCodes = {kEmcyCanOverrun, kEmcyCanErrorPassive,
+                                                                             kEmcyHeartbeat, kEmcyBusOffRecovered};
+constexpr bool IsTransientCommunicationEmcy(uint16_t error_code) {
+  for (const uint16_t c : kTransientCommunicationEmcyCodes) {
+    if (c == error_code) return true;
+  }
+  return false;
+}
 
 // Error register bits (object 0x1001).
 inline constexpr uint8_t kErrRegGeneric = 1U << 0;

@@ -32,7 +32,7 @@ void Cia402Drive::Start(std::chrono::nanoseconds now) noexcept {
   supervised_at_ = std::chrono::nanoseconds(-1);
 }
 
-void Cia402Drive::Latch(uint32_t fault) noexcept {
+void Cia402Drive::Latch(uint32_t fault, std::chrono::nanoseconds now) noexcept {
   if (status_.state == AxisState::kResettingFault) {
     // A new fault report while resetting: the reset did not take.
     ++status_.fault_reset_failures;
@@ -41,9 +41,19 @@ void Cia402Drive::Latch(uint32_t fault) noexcept {
   if ((status_.faults & fault) == fault) return;
   if (status_.faults == 0) {
     status_.first_fault = fault;
+    status_.fault_since = now;
+    status_.fault_emcy_code = 0;
+    status_.fault_emcy_non_comm_code = 0;
     ++status_.fault_events;
   }
   status_.faults |= fault;
+}
+
+void Cia402Drive::ClearFaults() noexcept {
+  status_.faults = 0;
+  status_.first_fault = 0;
+  status_.fault_emcy_code = 0;
+  status_.fault_emcy_non_comm_code = 0;
 }
 
 bool Cia402Drive::OnFrame(const CanFrame& frame, std::chrono::nanoseconds now) noexcept {
@@ -62,7 +72,7 @@ bool Cia402Drive::OnFrame(const CanFrame& frame, std::chrono::nanoseconds now) n
     if (state == NmtState::kBootUp) {
       // A node that boots loses its CiA 402 state (CiA 301 §7.3.2.2: boot-up
       // is followed by Pre-operational).
-      if (node_started_) Latch(kAxisFaultUnexpectedBoot);
+      if (node_started_) Latch(kAxisFaultUnexpectedBoot, now);
       node_started_ = nmt_start_sent_ = statusword_seen_ = false;
       status_.drive_state = Cia402State::kUnknown;
       status_.nmt_state = NmtState::kPreOperational;
@@ -70,7 +80,7 @@ bool Cia402Drive::OnFrame(const CanFrame& frame, std::chrono::nanoseconds now) n
     }
     if (status_.nmt_state == NmtState::kOperational && state != NmtState::kOperational) {
       if (status_.state == AxisState::kEnabling || status_.state == AxisState::kOperationEnabled) {
-        Latch(kAxisFaultUnexpectedState);
+        Latch(kAxisFaultUnexpectedState, now);
       }
       nmt_start_sent_ = statusword_seen_ = false;
     }
@@ -88,7 +98,13 @@ bool Cia402Drive::OnFrame(const CanFrame& frame, std::chrono::nanoseconds now) n
     }
     status_.last_emcy = emcy;
     ++status_.emcy_count;
-    if (emcy.error_code != kEmcyNoError) Latch(kAxisFaultEmcy);
+    if (emcy.error_code != kEmcyNoError) {
+      Latch(kAxisFaultEmcy, now);
+      if (status_.fault_emcy_code == 0) status_.fault_emcy_code = emcy.error_code;
+      if (status_.fault_emcy_non_comm_code == 0 && !IsTransientCommunicationEmcy(emcy.error_code)) {
+        status_.fault_emcy_non_comm_code = emcy.error_code;
+      }
+    }
     return true;
   }
 
@@ -137,16 +153,18 @@ bool Cia402Drive::OnFrame(const CanFrame& frame, std::chrono::nanoseconds now) n
 void Cia402Drive::Supervise(std::chrono::nanoseconds now) noexcept {
   if (now == supervised_at_) return;
   supervised_at_ = now;
-  if (!heartbeat_.ever_heard() && now - start_time_ > boot_timeout_) Latch(kAxisFaultBootTimeout);
-  if (heartbeat_.CheckTimeout(now)) Latch(kAxisFaultHeartbeatLost);
+  if (!heartbeat_.ever_heard() && now - start_time_ > boot_timeout_) Latch(kAxisFaultBootTimeout, now);
+  if (heartbeat_.CheckTimeout(now)) Latch(kAxisFaultHeartbeatLost, now);
   if (statusword_fresh_) {
     if (IsFaultState(status_.drive_state) && status_.state != AxisState::kResettingFault) {
-      Latch(kAxisFaultDrive);
+      Latch(kAxisFaultDrive, now);
     } else if (status_.state == AxisState::kOperationEnabled && status_.drive_state != Cia402State::kOperationEnabled) {
-      Latch(kAxisFaultUnexpectedState);
+      Latch(kAxisFaultUnexpectedState, now);
     }
   }
-  if (status_.state == AxisState::kEnabling && now - phase_start_ > enable_timeout_) Latch(kAxisFaultEnableTimeout);
+  if (status_.state == AxisState::kEnabling && now - phase_start_ > enable_timeout_) {
+    Latch(kAxisFaultEnableTimeout, now);
+  }
   statusword_fresh_ = false;
 }
 
@@ -172,8 +190,7 @@ uint16_t Cia402Drive::ChooseControlword(std::chrono::nanoseconds now) noexcept {
       ++status_.fault_reset_failures;
       status_.state = AxisState::kFault;
     } else if (comm_ok && ds != Cia402State::kUnknown && !IsFaultState(ds)) {
-      status_.faults = 0;
-      status_.first_fault = 0;
+      ClearFaults();
       demand_ = Demand::kDisabled;
       status_.state = AxisState::kDisabled;
       return ControlwordFor(Cia402Command::kShutdown);

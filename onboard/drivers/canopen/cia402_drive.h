@@ -17,7 +17,10 @@
 // Fault, held with disable voltage) with target 0. Only RequestFaultReset()
 // clears faults: it sends the fault-reset rising edge (bit 7) and, once the
 // drive is out of Fault and its heartbeat is alive, leaves the axis disabled;
-// Enable() must be called again.
+// Enable() must be called again. Who asks for the reset (an operator, or
+// DriveSystem for communication faults, fault_recovery.h) is not this class's
+// business; it records what that decision needs: when the fault latched and
+// which EMCY codes came with it.
 //
 // Units: wheel rad/s and wheel radians outward (see drives_config.h), counts
 // and counts/s on the bus. Time: `now` is monotonic or simulated time since an
@@ -70,6 +73,12 @@ struct AxisStatus {
   uint16_t controlword = 0;  // last sent
   uint32_t faults = 0;       // AxisFault bits, latched
   uint32_t first_fault = 0;  // the bit that latched first since the last reset
+  std::chrono::nanoseconds fault_since{0};  // when the latched fault latched (faults != 0)
+  // EMCY error codes received while the current fault is latched (the one that
+  // latched it included; 0x0000 "no error" is not counted): the first, and the
+  // first that is not a transient communication error (0: none).
+  uint16_t fault_emcy_code = 0;
+  uint16_t fault_emcy_non_comm_code = 0;
   Emcy last_emcy;
   uint64_t emcy_count = 0;
   bool feedback_valid = false;               // a velocity and a position have been received
@@ -126,11 +135,14 @@ class Cia402Drive {
   const AxisConfig& config() const noexcept { return axis_; }
   const AxisScaling& scaling() const noexcept { return scaling_; }
   bool faulted() const noexcept { return status_.faults != 0; }
+  // The master's consumer of this drive's heartbeat (drives.heartbeat_timeout_s).
+  const HeartbeatConsumer& heartbeat() const noexcept { return heartbeat_; }
 
  private:
   enum class Demand : uint8_t { kDisabled, kEnabled, kQuickStop };
 
-  void Latch(uint32_t fault) noexcept;
+  void Latch(uint32_t fault, std::chrono::nanoseconds now) noexcept;
+  void ClearFaults() noexcept;
   uint16_t ChooseControlword(std::chrono::nanoseconds now) noexcept;
   void EmitRpdos(uint16_t controlword, int32_t target, hal::CanFrameBuffer* tx) noexcept;
 

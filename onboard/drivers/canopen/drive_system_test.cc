@@ -147,6 +147,155 @@ TEST_F(DriveSystemTest, BusOffLatchesTheStop) {
   EXPECT_FALSE(system_.status().stop_latched);
 }
 
+// The RPDO controlword the master sent to `node` this cycle (-1: none).
+int Controlword(const std::vector<hal::CanFrame>& frames, uint8_t node) {
+  for (const auto& f : frames) {
+    RxPdoValues v;
+    uint8_t present = 0;
+    if (UnpackRpdo(DefaultPdoLayout(node).rpdos[0], f, &v, &present)) return v.controlword;
+  }
+  return -1;
+}
+
+TEST_F(DriveSystemTest, HeartbeatEmcyIsResetAfterTheHoldAndTheAxesComeBackAtZero) {
+  BringUpBoth();
+  const double w[] = {2.0, 2.0};
+  system_.SetWheelVelocities(w);
+  DriveSays(1, Cia402State::kOperationEnabled);
+  DriveSays(2, Cia402State::kOperationEnabled);
+  Cycle();
+  // Drive 1 lost our heartbeat: EMCY 0x8130, then Fault (abort connection option 1).
+  bus_.Inject(MakeEmcy(1, {kEmcyHeartbeat, ErrorRegisterFor(kEmcyHeartbeat), {}}));
+  DriveSays(1, Cia402State::kFault);
+  DriveSays(2, Cia402State::kOperationEnabled);
+  Cycle();
+  const nanoseconds latched_at = now_;
+  EXPECT_TRUE(system_.status().stop_latched);
+  EXPECT_TRUE(system_.status().recovering);
+  EXPECT_FALSE(system_.Enable());
+
+  nanoseconds reset_at{-1};
+  for (int i = 0; i < 100 && reset_at.count() < 0; ++i) {
+    DriveSays(1, Cia402State::kFault);
+    DriveSays(2, Cia402State::kSwitchOnDisabled);
+    const auto frames = Cycle();
+    EXPECT_EQ(Controlword(frames, 2), 0x0002) << "the healthy axis stays quick-stopped";
+    if (Controlword(frames, 1) == 0x0080) reset_at = now_;
+  }
+  ASSERT_GE(reset_at.count(), 0) << "no fault reset";
+  EXPECT_GE(reset_at - latched_at, system_.recovery_hold()) << "not before the hold time";
+  EXPECT_LE(reset_at - latched_at, system_.recovery_hold() + milliseconds(10));
+  ASSERT_EQ(system_.recovery_events().size(), 1u);
+  const RecoveryEvent& e = system_.recovery_events()[0];
+  EXPECT_EQ(e.kind, RecoveryEventKind::kResetIssued);
+  EXPECT_EQ(e.axis, 0);
+  EXPECT_EQ(DescribeRecoveryEvent(e, "left"),
+            "drives: fault reset after EMCY 0x8130 on axis left (1 of 3 this minute)");
+  EXPECT_EQ(system_.status().auto_fault_resets, 1u);
+  EXPECT_EQ(system_.axis_status(1).state, AxisState::kQuickStop) << "only the faulted axis is reset";
+
+  // The drive leaves Fault; the stop clears and, Enable() having been the
+  // last demand, both axes walk back to Operation Enabled with target 0.
+  for (Cia402State s : {Cia402State::kSwitchOnDisabled, Cia402State::kSwitchOnDisabled, Cia402State::kReadyToSwitchOn,
+                        Cia402State::kSwitchedOn, Cia402State::kOperationEnabled, Cia402State::kOperationEnabled}) {
+    DriveSays(1, s);
+    DriveSays(2, s);
+    const auto frames = Cycle();
+    for (uint8_t node : {1, 2}) {
+      if (const auto v = Rpdo(frames, node)) {
+        EXPECT_EQ(v->target_velocity, 0) << "the old command is over";
+      }
+    }
+  }
+  EXPECT_FALSE(system_.status().stop_latched);
+  EXPECT_FALSE(system_.status().recovering);
+  EXPECT_TRUE(system_.status().all_enabled);
+  EXPECT_EQ(system_.axis_status(0).command_radps, 0.0);
+  EXPECT_EQ(system_.status().stop_events, 1u);
+}
+
+TEST_F(DriveSystemTest, AFaultNoEmcyExplainsStaysLatchedForAPerson) {
+  BringUpBoth();
+  bool reported = false;
+  for (int i = 0; i < 300; ++i) {  // 3 s
+    DriveSays(1, Cia402State::kFault);
+    DriveSays(2, i == 0 ? Cia402State::kOperationEnabled : Cia402State::kSwitchOnDisabled);
+    const auto frames = Cycle();
+    EXPECT_NE(Controlword(frames, 1), 0x0080) << "no reset at cycle " << i;
+    EXPECT_FALSE(system_.status().recovering);
+    for (const RecoveryEvent& e : system_.recovery_events()) {
+      EXPECT_EQ(e.kind, RecoveryEventKind::kNeedsOperator);
+      EXPECT_EQ(e.diagnosis.fault_bit, static_cast<uint32_t>(kAxisFaultDrive));
+      EXPECT_FALSE(reported) << "reported once";
+      reported = true;
+    }
+  }
+  EXPECT_TRUE(reported);
+  EXPECT_TRUE(system_.status().stop_latched);
+  EXPECT_EQ(system_.status().auto_fault_resets, 0u);
+  EXPECT_EQ(system_.status().faults_left_latched, 1u);
+}
+
+TEST_F(DriveSystemTest, NoResetWhileOurHeartbeatCannotGoOut) {
+  BringUpBoth();
+  bus_.Inject(MakeEmcy(1, {kEmcyHeartbeat, ErrorRegisterFor(kEmcyHeartbeat), {}}));
+  bus_.set_send_result(hal::CanSendResult::kQueueFull);
+  for (int i = 0; i < 100; ++i) {
+    DriveSays(1, Cia402State::kSwitchOnDisabled);
+    DriveSays(2, i == 0 ? Cia402State::kOperationEnabled : Cia402State::kSwitchOnDisabled);
+    Cycle();
+  }
+  EXPECT_TRUE(system_.status().stop_latched);
+  EXPECT_EQ(system_.status().auto_fault_resets, 0u) << "the drive would not hear us";
+  EXPECT_FALSE(system_.status().recovering);
+  bus_.set_send_result(hal::CanSendResult::kOk);
+  nanoseconds first_heartbeat{-1}, reset_at{-1};
+  for (int i = 0; i < 100 && reset_at.count() < 0; ++i) {
+    DriveSays(1, Cia402State::kSwitchOnDisabled);
+    DriveSays(2, Cia402State::kSwitchOnDisabled);
+    const auto frames = Cycle();
+    for (const auto& f : frames) {
+      if (f.id == 0x77F && first_heartbeat.count() < 0) first_heartbeat = now_;
+    }
+    if (system_.status().auto_fault_resets > 0) reset_at = now_;
+  }
+  ASSERT_GE(first_heartbeat.count(), 0);
+  ASSERT_GE(reset_at.count(), 0);
+  EXPECT_GE(reset_at - first_heartbeat, system_.recovery_hold()) << "our heartbeat out for the hold time first";
+  for (int i = 0; i < 3; ++i) {
+    DriveSays(1, Cia402State::kSwitchOnDisabled);
+    DriveSays(2, Cia402State::kSwitchOnDisabled);
+    Cycle();
+  }
+  EXPECT_FALSE(system_.status().stop_latched);
+}
+
+TEST_F(DriveSystemTest, ASilentDriveIsResetOnceItsHeartbeatHasBeenBackForTheHold) {
+  BringUpBoth();
+  for (int i = 0; i < 50; ++i) {  // drive 1 silent for 0.5 s (a bus glitch, no reboot)
+    DriveSays(2, Cia402State::kOperationEnabled);
+    Cycle();
+  }
+  ASSERT_NE(system_.axis_status(0).faults & kAxisFaultHeartbeatLost, 0u);
+  EXPECT_FALSE(system_.status().recovering) << "nothing to wait for while it is silent";
+  EXPECT_EQ(system_.status().auto_fault_resets, 0u);
+  const nanoseconds back_at = now_ + milliseconds(10);
+  nanoseconds reset_at{-1};
+  for (int i = 0; i < 100 && reset_at.count() < 0; ++i) {
+    DriveSays(1, Cia402State::kSwitchOnDisabled);
+    DriveSays(2, Cia402State::kSwitchOnDisabled);
+    Cycle();
+    if (i > 0) {
+      EXPECT_TRUE(system_.status().recovering || system_.status().auto_fault_resets > 0) << i;
+    }
+    if (system_.status().auto_fault_resets > 0) reset_at = now_;
+  }
+  ASSERT_GE(reset_at.count(), 0);
+  EXPECT_GE(reset_at - back_at, system_.recovery_hold());
+  EXPECT_EQ(DescribeRecoveryEvent(system_.recovery_events()[0], "left"),
+            "drives: fault reset after heartbeat lost on axis left (1 of 3 this minute)");
+}
+
 TEST_F(DriveSystemTest, RejectsWrongSizedOrNonFiniteCommands) {
   const double one[] = {1.0};
   EXPECT_FALSE(system_.SetWheelVelocities(one));

@@ -91,6 +91,10 @@ std::string CheckTiming(const DrivesConfig& c, std::string* key) {
     *key = "master_node_id";
     return "expected a node id in [1, 127]";
   }
+  if (c.max_fault_resets_per_min < 1 || c.max_fault_resets_per_min > 60) {
+    *key = "max_fault_resets_per_min";
+    return "expected an integer in [1, 60]";
+  }
   return {};
 }
 
@@ -154,7 +158,9 @@ absl::Status ParseDrivesConfig(ConfigReader& r, DrivesConfig* out) {
       .Optional("enable_timeout_s", &out->enable_timeout_s, Range{0.1, 60})
       .Optional("drive_heartbeat_period_s", &out->drive_heartbeat_period_s, Range{0.01, 10})
       .Optional("drive_heartbeat_timeout_s", &out->drive_heartbeat_timeout_s, Range{0.02, 60})
-      .Optional("master_node_id", &out->master_node_id, Range{1, 127});
+      .Optional("master_node_id", &out->master_node_id, Range{1, 127})
+      .Optional("auto_reset_comm_faults", &out->auto_reset_comm_faults)
+      .Optional("max_fault_resets_per_min", &out->max_fault_resets_per_min, Range{1, 60});
   if (r.ok()) {
     std::string key;
     if (std::string err = CheckTiming(*out, &key); !err.empty()) r.Error(key, err);

@@ -49,6 +49,13 @@ struct DrivesConfig {
   double drive_heartbeat_period_s = 0.1;
   double drive_heartbeat_timeout_s = 0.3;
   uint32_t master_node_id = 127;
+  // Transient communication faults (EMCY 0x8110/0x8120/0x8130/0x8140, or the
+  // drive's heartbeat lost at the master; fault_recovery.h) are reset by the
+  // master itself once the cause has been gone for the hold time, at most
+  // max_fault_resets_per_min times per axis in any 60 s (1..60). Every other
+  // fault stays latched until an explicit RequestFaultReset().
+  bool auto_reset_comm_faults = true;
+  uint32_t max_fault_resets_per_min = 3;
   std::vector<AxisConfig> axes;
 };
 

@@ -108,6 +108,32 @@ TEST(DrivesConfigTest, RejectsBadValuesWithKeyPaths) {
               HasSubstr("beyond the int32 range of 0x60FF"));
 }
 
+TEST(DrivesConfigTest, AutomaticFaultResetKeys) {
+  auto defaults = Parse(kExample);
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  EXPECT_TRUE(defaults->auto_reset_comm_faults) << "default";
+  EXPECT_EQ(defaults->max_fault_resets_per_min, 3u) << "default";
+  const std::string axis =
+      "{name: a, node_id: 1, encoder_counts_per_rev: 4096, gear_ratio: 24, max_velocity_radps: 10}";
+  auto set =
+      Parse("drives:\n  auto_reset_comm_faults: false\n  max_fault_resets_per_min: 10\n  axes: [" + axis + "]\n");
+  ASSERT_TRUE(set.ok()) << set.status();
+  EXPECT_FALSE(set->auto_reset_comm_faults);
+  EXPECT_EQ(set->max_fault_resets_per_min, 10u);
+  std::string err = ErrorFor("drives:\n  max_fault_resets_per_min: 0\n  axes: [" + axis + "]\n");
+  EXPECT_THAT(err, HasSubstr("robot.yaml:2:"));
+  EXPECT_THAT(err, HasSubstr("drives.max_fault_resets_per_min: expected a number in [1, 60]"));
+  EXPECT_THAT(ErrorFor("drives:\n  max_fault_resets_per_min: 2.5\n  axes: [" + axis + "]\n"),
+              HasSubstr("drives.max_fault_resets_per_min:"));
+  err = ErrorFor("drives:\n  axes: [" + axis + "]\n  auto_reset_comm_faults: yes\n");
+  EXPECT_THAT(err, HasSubstr("robot.yaml:3:"));
+  EXPECT_THAT(err, HasSubstr("drives.auto_reset_comm_faults:"));
+  DrivesConfig c = *set;
+  c.max_fault_resets_per_min = 0;
+  EXPECT_THAT(ValidateDrivesConfig(c).message(),
+              HasSubstr("drives.max_fault_resets_per_min: expected an integer in [1, 60]"));
+}
+
 TEST(DrivesConfigTest, RejectsBadPdoLayouts) {
   const std::string head =
       "drives:\n  axes:\n    - name: a\n      node_id: 1\n      encoder_counts_per_rev: 4096\n      gear_ratio: 24\n"

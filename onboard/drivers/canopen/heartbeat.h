@@ -6,7 +6,10 @@
 // Time is an argument (monotonic or simulated nanoseconds): no clock is read.
 // A consumer is armed by the first heartbeat it receives, as CiA 301
 // specifies, and reports a timeout once per loss; the next heartbeat re-arms
-// it. All methods are noexcept, allocation-free and RT-safe.
+// it. It also knows since when heartbeats have come without a gap beyond the
+// timeout (SteadyFor: "the heartbeat is back, and has stayed back for a
+// while", what an automatic fault reset waits for). All methods are noexcept,
+// allocation-free and RT-safe.
 #pragma once
 
 #include <chrono>
@@ -47,6 +50,8 @@ class HeartbeatConsumer {
     ever_ = false;
   }
   void OnHeartbeat(std::chrono::nanoseconds now) noexcept {
+    // A new run after a loss (reported or not yet checked for).
+    if (!armed_ || now - last_ > timeout_) run_since_ = now;
     armed_ = true;
     ever_ = true;
     last_ = now;
@@ -59,6 +64,13 @@ class HeartbeatConsumer {
     return true;
   }
 
+  // True when heartbeats have come without a gap beyond the timeout from at
+  // least `hold` before `now` until now, the last one within the timeout.
+  // Always false with a timeout <= 0 (no supervision, no runs).
+  bool SteadyFor(std::chrono::nanoseconds now, std::chrono::nanoseconds hold) const noexcept {
+    return armed_ && timeout_.count() > 0 && now - last_ <= timeout_ && now - run_since_ >= hold;
+  }
+
   bool alive() const noexcept { return armed_; }
   bool ever_heard() const noexcept { return ever_; }
   std::chrono::nanoseconds last_heartbeat() const noexcept { return last_; }
@@ -69,6 +81,7 @@ class HeartbeatConsumer {
   bool armed_ = false;
   bool ever_ = false;
   std::chrono::nanoseconds last_{0};
+  std::chrono::nanoseconds run_since_{0};  // first heartbeat of the current run
 };
 
 }  // namespace avs::onboard::drivers::canopen

@@ -16,6 +16,9 @@ absl::Status ParseSimDriveDynamics(common::ConfigReader& r, SimDriveDynamics* ou
       .Optional("quick_stop_deceleration_radps2", &out->quick_stop_deceleration_radps2, common::Range{0.01, 1e5})
       .Optional("tpdo_period_s", &out->tpdo_period_s, common::Range{0.001, 1})
       .Optional("boot_delay_s", &out->boot_delay_s, common::Range{0, 60});
+  int option = static_cast<int>(out->abort_connection_option);
+  r.Optional("abort_connection_option", &option, common::Range{0, 3});
+  out->abort_connection_option = static_cast<AbortConnectionOption>(option);
   return r.Finish();
 }
 
@@ -37,6 +40,7 @@ SimDriveOptions MakeSimDriveOptions(const canopen::DrivesConfig& config, size_t 
   o.profile_acceleration_cps2 = dynamics.max_acceleration_radps2 * scaling.counts_per_wheel_rad();
   o.quick_stop_deceleration_cps2 = dynamics.quick_stop_deceleration_radps2 * scaling.counts_per_wheel_rad();
   o.max_motor_velocity_cps = 2.0 * a.max_velocity_radps * scaling.counts_per_wheel_rad();
+  o.abort_connection_option = dynamics.abort_connection_option;
   return o;
 }
 
@@ -83,9 +87,29 @@ void SimCia402Drive::SetPowered(bool powered) noexcept {
     target_cps_ = 0;
     controlword_ = 0;
     pending_emcy_count_ = 0;
+    comm_fault_ = false;
   } else {
     power_on_pending_ = true;
   }
+}
+
+void SimCia402Drive::AbortConnection() noexcept {
+  if (state_ != Cia402State::kOperationEnabled) return;
+  switch (options_.abort_connection_option) {
+    case AbortConnectionOption::kNoAction: break;
+    case AbortConnectionOption::kFault:
+      // Fault reaction on the quick stop ramp (0x605E = 2), then Fault.
+      fault_code_ = canopen::kEmcyHeartbeat;
+      comm_fault_ = true;
+      EnterState(Cia402State::kFaultReactionActive);
+      break;
+    case AbortConnectionOption::kDisableVoltage: EnterState(Cia402State::kSwitchOnDisabled); break;  // 9
+    case AbortConnectionOption::kQuickStop: EnterState(Cia402State::kQuickStopActive); break;        // 11
+  }
+}
+
+bool SimCia402Drive::CommunicationCausePresent() const noexcept {
+  return comm_fault_ && options_.master_heartbeat_timeout_s > 0 && !master_.alive();
 }
 
 void SimCia402Drive::InjectFault(uint16_t error_code, bool persistent) noexcept {
@@ -119,6 +143,7 @@ void SimCia402Drive::Boot(std::chrono::nanoseconds now, CanFrameBuffer* tx) noex
   controlword_ = 0;
   target_cps_ = 0;
   master_.Reset();
+  comm_fault_ = false;
   heartbeat_.Reset();
   heartbeat_.Due(now);  // the boot-up message starts the heartbeat schedule
   tx->Push(canopen::MakeHeartbeat(options_.node_id, NmtState::kBootUp));
@@ -135,8 +160,10 @@ void SimCia402Drive::ApplyControlword(uint16_t cw) noexcept {
   const Cia402Command cmd = canopen::DecodeControlword(cw);
   if (cmd == Cia402Command::kFaultReset) {
     // Transition 15 on the rising edge of bit 7, if the cause is gone.
-    if ((previous & canopen::kCwFaultReset) == 0 && state_ == Cia402State::kFault && !fault_persistent_) {
+    if ((previous & canopen::kCwFaultReset) == 0 && state_ == Cia402State::kFault && !fault_persistent_ &&
+        !CommunicationCausePresent()) {
       fault_code_ = 0;
+      comm_fault_ = false;
       state_ = Cia402State::kSwitchOnDisabled;
       QueueEmcy(canopen::kEmcyNoError);
     }
@@ -200,12 +227,8 @@ void SimCia402Drive::OnFrame(const CanFrame& frame, std::chrono::nanoseconds now
         pending_emcy_count_ = 0;
         return;
     }
-    // Losing Operational while enabled is a communication error: abort
-    // connection option 0x6007 = 3 (quick stop).
-    if (before == NmtState::kOperational && nmt_ != NmtState::kOperational &&
-        state_ == Cia402State::kOperationEnabled) {
-      EnterState(Cia402State::kQuickStopActive);
-    }
+    // Losing Operational while enabled is a communication error (0x6007).
+    if (before == NmtState::kOperational && nmt_ != NmtState::kOperational) AbortConnection();
     return;
   }
 
@@ -254,12 +277,12 @@ void SimCia402Drive::Step(std::chrono::nanoseconds now, std::chrono::nanoseconds
     Boot(now, tx);
   }
 
-  // Heartbeat consumer of the master (CiA 301 §7.2.8.3.2.2): EMCY and, per
-  // abort connection option 0x6007 = 3, a quick stop.
+  // Heartbeat consumer of the master (CiA 301 §7.2.8.3.2.2): EMCY and what
+  // the abort connection option 0x6007 says.
   if (master_.CheckTimeout(now)) {
     ++counters_.master_heartbeat_timeouts;
     QueueEmcy(canopen::kEmcyHeartbeat);
-    if (state_ == Cia402State::kOperationEnabled) EnterState(Cia402State::kQuickStopActive);
+    AbortConnection();
   }
 
   // Motion: follow the target with the acceleration limit while enabled;

@@ -6,8 +6,11 @@
 //     0x00) and Pre-operational (CiA 301 §7.3.2.2);
 //   - NMT start/stop/pre-operational/reset node/reset communication;
 //   - heartbeat producer (0x1017) and heartbeat consumer of the master
-//     (0x1016): on timeout an EMCY 0x8130 and, when Operation Enabled, a
-//     quick stop (abort connection option 0x6007 = 3);
+//     (0x1016): on timeout an EMCY 0x8130 and, when Operation Enabled, what
+//     the abort connection option 0x6007 says: quick stop (3, the default),
+//     disable voltage (2), fault (1: fault reaction, then Fault with error
+//     0x8130, which a fault reset clears only once the master's heartbeat is
+//     heard again — the cause is gone), or nothing (0);
 //   - the CiA 402 state machine driven by the controlword (RPDO), quick stop
 //     option 2 (ramp down on 0x6085, then Switch On Disabled), fault reaction
 //     (ramp down, then Fault), fault reset on the rising edge of bit 7;
@@ -48,6 +51,16 @@ namespace canopen = ::avs::onboard::drivers::canopen;
 using ::avs::onboard::hal::CanFrame;
 using ::avs::onboard::hal::CanFrameBuffer;
 
+// Object 0x6007, abort connection option code (CiA 402-2): what a drive in
+// Operation Enabled does when it loses the master (heartbeat timeout, NMT
+// leaving Operational).
+enum class AbortConnectionOption : uint8_t {
+  kNoAction = 0,
+  kFault = 1,
+  kDisableVoltage = 2,
+  kQuickStop = 3,
+};
+
 struct SimDriveOptions {
   uint8_t node_id = 1;
   uint8_t master_node_id = 127;
@@ -62,17 +75,20 @@ struct SimDriveOptions {
   double profile_acceleration_cps2 = 1e6;     // 0x6083, counts/s^2
   double quick_stop_deceleration_cps2 = 2e6;  // 0x6085, counts/s^2
   double max_motor_velocity_cps = 1e7;        // 0x6080; targets are clamped to +-this
+  AbortConnectionOption abort_connection_option = AbortConnectionOption::kQuickStop;  // 0x6007
 };
 
 // Drive dynamics in wheel units, the simulator's side of the drive setup.
 //
 //   sim_drives: {max_acceleration_radps2: 20, quick_stop_deceleration_radps2: 40,
-//                tpdo_period_s: 0.01, boot_delay_s: 0.05}
+//                tpdo_period_s: 0.01, boot_delay_s: 0.05, abort_connection_option: 3}
 struct SimDriveDynamics {
   double max_acceleration_radps2 = 20.0;
   double quick_stop_deceleration_radps2 = 40.0;
   double tpdo_period_s = 0.01;
   double boot_delay_s = 0.05;
+  // 0x6007 of every drive: 0 no action, 1 fault, 2 disable voltage, 3 quick stop.
+  AbortConnectionOption abort_connection_option = AbortConnectionOption::kQuickStop;
 };
 absl::Status ParseSimDriveDynamics(common::ConfigReader& r, SimDriveDynamics* out);
 
@@ -132,6 +148,10 @@ class SimCia402Drive {
 
  private:
   void Boot(std::chrono::nanoseconds now, CanFrameBuffer* tx) noexcept;
+  // Lost the master while Operation Enabled: act on 0x6007.
+  void AbortConnection() noexcept;
+  // A fault from lost communication whose cause (no master heartbeat) remains.
+  bool CommunicationCausePresent() const noexcept;
   void ApplyControlword(uint16_t cw) noexcept;
   void EnterState(canopen::Cia402State s) noexcept;
   void QueueEmcy(uint16_t code) noexcept;
@@ -156,6 +176,7 @@ class SimCia402Drive {
   double position_counts_ = 0.0;
   uint16_t fault_code_ = 0;
   bool fault_persistent_ = false;
+  bool comm_fault_ = false;  // the latched Fault came from AbortConnection()
   uint16_t last_tpdo_statusword_ = 0;
   bool tpdo_due_now_ = false;
   std::chrono::nanoseconds next_tpdo_{0};

@@ -218,6 +218,78 @@ TEST_F(SimDriveConsumerTest, MasterHeartbeatTimeoutQuickStopsAndSendsEmcy) {
   EXPECT_EQ(drive_.counters().master_heartbeat_timeouts, 1u) << "once per loss";
 }
 
+SimDriveOptions WithAbortOption(AbortConnectionOption option) {
+  SimDriveOptions o = Options(0.3);
+  o.abort_connection_option = option;
+  return o;
+}
+
+// Abort connection option 1: losing the master faults the drive.
+class SimDriveFaultOnLossTest : public SimDriveTest {
+ protected:
+  SimDriveFaultOnLossTest() : SimDriveTest(WithAbortOption(AbortConnectionOption::kFault)) {}
+};
+
+TEST_F(SimDriveFaultOnLossTest, MasterHeartbeatTimeoutFaultsAndResetWaitsForTheHeartbeat) {
+  Enable();
+  Rpdo(0x0F, 20000);
+  std::vector<CanFrame> frames;
+  for (int i = 0; i < 31 && drive_.counters().master_heartbeat_timeouts == 0; ++i) frames = Step();
+  ASSERT_EQ(drive_.counters().master_heartbeat_timeouts, 1u);
+  EXPECT_EQ(drive_.state(), Cia402State::kFaultReactionActive) << "ramps down first";
+  EXPECT_EQ(Count(frames, 0x081), 1) << "EMCY 0x8130";
+  for (int i = 0; i < 20; ++i) Step();
+  EXPECT_EQ(drive_.state(), Cia402State::kFault);
+  EXPECT_EQ(drive_.motor_velocity_cps(), 0);
+  // Still no master heartbeat: the cause is present, a reset edge does nothing.
+  Rpdo(0x00);
+  Rpdo(0x80);
+  EXPECT_EQ(drive_.state(), Cia402State::kFault) << "reset refused while the master is unheard";
+  // The master's heartbeat is back: the next rising edge resets (transition 15).
+  MasterHeartbeat();
+  Rpdo(0x80);
+  EXPECT_EQ(drive_.state(), Cia402State::kFault) << "bit 7 held high is not an edge";
+  Rpdo(0x00);
+  Rpdo(0x80);
+  EXPECT_EQ(drive_.state(), Cia402State::kSwitchOnDisabled);
+  frames = Step();
+  bool error_reset = false;
+  for (const CanFrame& f : frames) error_reset |= f == CanFrame::Standard(0x081, {0, 0, 0, 0, 0, 0, 0, 0});
+  EXPECT_TRUE(error_reset) << "EMCY 0x0000 after the reset";
+  // And the normal state machine enables it again.
+  Rpdo(0x06);
+  Rpdo(0x07);
+  Rpdo(0x0F, 20000);
+  EXPECT_EQ(drive_.state(), Cia402State::kOperationEnabled);
+  MasterHeartbeat();
+  for (int i = 0; i < 10; ++i) Step();
+  EXPECT_GT(drive_.motor_velocity_cps(), 0);
+}
+
+TEST(SimDriveAbortOptionTest, DisableVoltageAndNoAction) {
+  for (AbortConnectionOption option : {AbortConnectionOption::kDisableVoltage, AbortConnectionOption::kNoAction}) {
+    SimCia402Drive drive(WithAbortOption(option));
+    nanoseconds now{0};
+    CanFrameBuffer tx(32);
+    auto step = [&] {
+      tx.Clear();
+      now += milliseconds(10);
+      drive.Step(now, milliseconds(10), &tx);
+    };
+    while (!drive.booted()) step();
+    drive.OnFrame(canopen::MakeNmtCommand(NmtCommand::kStart, 1), now);
+    drive.OnFrame(canopen::MakeHeartbeat(127, NmtState::kOperational), now);
+    for (uint16_t cw : {0x06, 0x07, 0x0F}) {
+      drive.OnFrame(canopen::PackRpdo(drive.options().pdo.rpdos[0], {cw, 0}), now);
+    }
+    ASSERT_EQ(drive.state(), Cia402State::kOperationEnabled);
+    for (int i = 0; i < 40; ++i) step();
+    EXPECT_EQ(drive.counters().master_heartbeat_timeouts, 1u);
+    EXPECT_EQ(drive.state(), option == AbortConnectionOption::kNoAction ? Cia402State::kOperationEnabled
+                                                                        : Cia402State::kSwitchOnDisabled);
+  }
+}
+
 TEST_F(SimDriveConsumerTest, ConsumerIsArmedByTheFirstMasterHeartbeat) {
   while (!drive_.booted()) Step();
   Nmt(NmtCommand::kStart);
@@ -322,6 +394,32 @@ TEST(SimDriveOptionsTest, ParsesDynamics) {
   EXPECT_DOUBLE_EQ(d.max_acceleration_radps2, 5);
   EXPECT_DOUBLE_EQ(d.tpdo_period_s, 0.02);
   EXPECT_DOUBLE_EQ(d.boot_delay_s, 0.05);
+  EXPECT_EQ(d.abort_connection_option, AbortConnectionOption::kQuickStop) << "default";
+}
+
+TEST(SimDriveOptionsTest, ParsesTheAbortConnectionOption) {
+  for (const auto& [yaml, ok] :
+       std::vector<std::pair<std::string, bool>>{{"sim_drives: {abort_connection_option: 1}\n", true},
+                                                 {"sim_drives: {abort_connection_option: 4}\n", false}}) {
+    auto doc = common::ParseConfigString(yaml, "sim.yaml");
+    ASSERT_TRUE(doc.ok());
+    common::ConfigReader root(*doc);
+    SimDriveDynamics d;
+    absl::Status s;
+    root.Section("sim_drives", true, [&](common::ConfigReader& r) { s = ParseSimDriveDynamics(r, &d); });
+    absl::Status all = root.Finish();
+    if (all.ok()) all = s;
+    if (ok) {
+      ASSERT_TRUE(all.ok()) << all;
+      EXPECT_EQ(d.abort_connection_option, AbortConnectionOption::kFault);
+      canopen::DrivesConfig c;
+      c.axes.push_back({"left", 1, 4096, 24.0, false, 10.0, canopen::DefaultPdoLayout(1)});
+      EXPECT_EQ(MakeSimDriveOptions(c, 0, d).abort_connection_option, AbortConnectionOption::kFault);
+    } else {
+      EXPECT_THAT(std::string(all.message()), ::testing::HasSubstr("sim.yaml:1:"));
+      EXPECT_THAT(std::string(all.message()), ::testing::HasSubstr("sim_drives.abort_connection_option"));
+    }
+  }
 }
 
 }  // namespace
