@@ -45,6 +45,10 @@ struct WorldEntry {
   std::string source{};
 };
 
+// Whether a placement drawn for an episode counts: OK, or why not.
+using PlacementCheck =
+    std::function<absl::Status(const WorldEntry& world, const sim::Pose2& start, const sim::ObjectSpec& placement)>;
+
 struct ExperimentSpec {
   std::vector<Method> methods;
   std::vector<WorldEntry> worlds;
@@ -58,8 +62,7 @@ struct ExperimentSpec {
   // pose the robot can reach from the start lets its camera see the target).
   // A placement it refuses is drawn again from the episode's stream, up to
   // max_placement_draws times; empty: every placement the rules allow counts.
-  std::function<absl::Status(const WorldEntry& world, const sim::Pose2& start, const sim::ObjectSpec& placement)>
-      placement_check;  // see PlacementCheck below
+  PlacementCheck placement_check;
   int max_placement_draws = 50;
 };
 
@@ -99,7 +102,6 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec,
 // method's camera can see it, so every method fails and the episode measures
 // nothing; a target behind a closed door is refused the same way. Each world's
 // costmap is built once and kept (thread-safe).
-using PlacementCheck = std::function<absl::Status(const WorldEntry&, const sim::Pose2&, const sim::ObjectSpec&)>;
 PlacementCheck SeeablePlacementCheck(const TrialResources& resources);
 
 // How many generated worlds an experiment may ask for, and the room range:
