@@ -247,13 +247,116 @@ void SearchExecutive::OnDetection(const avs::v1::Detection& detection) {
   bool first = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (!found_) found_ = detection, first = true;
+    first = !found_ && !candidate_;
   }
-  if (first) {
-    avs::v1::SearchEvent e;
-    *e.mutable_detection() = detection;
-    env_->Emit(std::move(e));
+  if (!first) return;
+  avs::v1::SearchEvent e;
+  *e.mutable_detection() = detection;
+  env_->Emit(std::move(e));
+  OfferCandidate(detection);
+}
+
+void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection) {
+  if (detection.label() != search_.target_label() || detection.confidence() < options_.detection_min_confidence) {
+    return;
   }
+  std::lock_guard<std::mutex> lock(mu_);
+  if (found_ || candidate_) return;
+  const avs::v1::Vector3& p = detection.position();
+  for (const RejectedSite& r : rejected_) {
+    if (r.count >= options_.confirm_attempts_per_location &&
+        std::hypot(std::hypot(p.x() - r.x, p.y() - r.y), p.z() - r.z) <= options_.confirm_radius_m) {
+      return;
+    }
+  }
+  candidate_ = detection;
+}
+
+bool SearchExecutive::CandidatePending() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return candidate_.has_value() && !found_;
+}
+
+bool SearchExecutive::Confirm() {
+  std::optional<avs::v1::Detection> c;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (found_) return true;
+    c = std::move(candidate_);
+    candidate_.reset();
+    if (c && !options_.confirm_detections) found_ = std::move(c);
+    if (found_ || !c) return found_.has_value();
+  }
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(true);
+  if (!snap.ok()) {
+    EmitNote(absl::StrCat("the candidate could not be confirmed: ", snap.status().message()));
+    return false;
+  }
+  // The robot's stream reports in the odom frame; views in the map frame.
+  mapping::Vec2 p{c->position().x(), c->position().y()};
+  if (c->header().frame_id() == "odom") {
+    const avs::v1::Pose2D& o = snap->map_to_odom.pose();
+    p = {o.x() + std::cos(o.yaw()) * p.x - std::sin(o.yaw()) * p.y,
+         o.y() + std::sin(o.yaw()) * p.x + std::cos(o.yaw()) * p.y};
+  }
+  const double z = c->position().z();
+  const mapping::Vec2 robot{snap->robot_x_m, snap->robot_y_m};
+  const double d = std::hypot(robot.x - p.x, robot.y - p.y);
+  // From confirm_distance_m of it: on the line back to the robot, else up to 90° either side
+  // of that line, at the first point where the costmap leaves the robot room (a planned
+  // path takes it there, ProcessView); else from where it stands.
+  views::View v;
+  v.x_m = robot.x;
+  v.y_m = robot.y;
+  if (snap->costmap != nullptr) {
+    const double back = d > 1e-3 ? std::atan2(robot.y - p.y, robot.x - p.x) : snap->robot_yaw_rad + kPi;
+    for (double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {
+      const mapping::Vec2 q{p.x + options_.confirm_distance_m * std::cos(back + turn),
+                            p.y + options_.confirm_distance_m * std::sin(back + turn)};
+      const mapping::CellIndex cell = snap->costmap->CellAt(q);
+      if (snap->costmap->bounds().Contains(cell) && snap->costmap->Traversable(cell) &&
+          snap->costmap->ClearanceM(cell) >= options_.view_clearance_m) {
+        v.x_m = q.x;
+        v.y_m = q.y;
+        break;
+      }
+    }
+  }
+  const double range = std::hypot(p.x - v.x_m, p.y - v.y_m);
+  v.yaw_rad = std::atan2(p.y - v.y_m, p.x - v.x_m);
+  v.tilt_rad = std::atan2(z - v.z_m, std::max(range, 0.1));
+  EmitNote(absl::StrFormat("%s detected at (%.2f, %.2f, %.2f): confirming it from (%.2f, %.2f), %.1f m away",
+                           c->label(), p.x, p.y, z, v.x_m, v.y_m, range));
+  std::vector<avs::v1::Detection> seen;
+  absl::StatusOr<bool> r = ProcessView(v, next_view_id_++, &seen);
+  const avs::v1::Detection* match = nullptr;
+  for (const avs::v1::Detection& det : seen) {
+    if (det.confidence() < options_.detection_min_confidence) continue;
+    const double e = std::hypot(std::hypot(det.position().x() - p.x, det.position().y() - p.y),
+                                det.position().z() - z);
+    if (e <= options_.confirm_radius_m && (match == nullptr || det.confidence() > match->confidence())) match = &det;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (match != nullptr) {
+      found_ = *match;
+    } else {
+      auto site = std::find_if(rejected_.begin(), rejected_.end(), [&](const RejectedSite& x) {
+        return std::hypot(std::hypot(p.x - x.x, p.y - x.y), z - x.z) <= options_.confirm_radius_m;
+      });
+      if (site == rejected_.end()) site = rejected_.insert(rejected_.end(), RejectedSite{p.x, p.y, z, 0});
+      ++site->count;
+    }
+  }
+  if (match != nullptr) {
+    EmitNote(absl::StrFormat("%s confirmed: the second view saw it %.2f m from the first", c->label(),
+                             std::hypot(std::hypot(match->position().x() - p.x, match->position().y() - p.y),
+                                        match->position().z() - z)));
+    return true;
+  }
+  EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (%s): the search goes on", c->label(), p.x, p.y, z,
+                           r.ok() ? "the second view did not see it there" : std::string(r.status().message())));
+  return false;
 }
 
 SearchOutcome SearchExecutive::Run() {
@@ -448,7 +551,7 @@ SearchExecutive::Drive SearchExecutive::RunCommand(avs::v1::Command command, dou
       EmitNote(absl::StrCat("lost track of command ", *id, ": ", r.status().message()));
       return Drive::kFailed;
     }
-    const bool ended = env_->Ended() || Found();
+    const bool ended = env_->Ended() || Found() || CandidatePending();
     if (ended || env_->NowS() >= deadline) {
       avs::v1::Command stop;
       stop.mutable_stop();
@@ -577,7 +680,8 @@ SearchExecutive::Drive SearchExecutive::LookAround() {
   return Drive::kReached;
 }
 
-absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint64_t view_id) {
+absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint64_t view_id,
+                                                  std::vector<avs::v1::Detection>* confirming) {
   avs::v1::CommandResult result;
   for (int attempt = 0;; ++attempt) {
     absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(true);
@@ -633,12 +737,15 @@ absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint6
     avs::v1::SearchEvent e;
     *e.mutable_detection() = det;
     env_->Emit(std::move(e));
-    if (det.label() == search_.target_label() && det.confidence() >= options_.detection_min_confidence) {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (!found_) found_ = det;
+    if (det.label() != search_.target_label()) continue;
+    if (confirming != nullptr) {
+      confirming->push_back(det);
+    } else {
+      OfferCandidate(det);
     }
   }
-  return Found();
+  if (confirming != nullptr) return !confirming->empty();
+  return Confirm();
 }
 
 // ---- CALCULATEVIEWS and SEARCHOBJECT ---------------------------------------------------
@@ -803,7 +910,7 @@ SearchOutcome SearchExecutive::RunInformed() {
   int failures = 0;
   for (int step = 0; step < options_.max_decisions; ++step) {
     if (env_->Ended()) return Finish(avs::v1::SEARCH_STATE_CANCELLED, "ended from outside");
-    if (Found() || result->target_found) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+    if (Confirm() || result->target_found) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
     const planner::SearchPlan& plan = result->plan;
     if (plan.give_up || plan.actions.empty()) {
       return Finish(avs::v1::SEARCH_STATE_EXHAUSTED, "no plan is worth more than giving up: " + plan.Explain());
@@ -939,13 +1046,13 @@ SearchOutcome SearchExecutive::ExploreLoop(const std::string& name,
   int64_t unconfirmed_dead_end = 0;
   for (int step = 0; step < options_.max_decisions; ++step) {
     if (env_->Ended()) return Finish(avs::v1::SEARCH_STATE_CANCELLED, "ended from outside");
-    if (Found()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+    if (Confirm()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
     snap = env_->Snapshot(false);
     if (!snap.ok()) return Finish(avs::v1::SEARCH_STATE_FAILED, std::string(snap.status().message()));
     NoteRobot(*snap);
     if (known_map) visited_places_.insert(NearestPlace(snap->place_map, snap->robot_x_m, snap->robot_y_m));
     if (here(*snap)) continue;
-    if (Found()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
+    if (Confirm()) return Finish(avs::v1::SEARCH_STATE_FOUND, "the target was detected");
     if (unconfirmed_dead_end > 0 && StillThere(unconfirmed_dead_end)) env_->ReportDeadEnd(unconfirmed_dead_end);
     unconfirmed_dead_end = 0;
     snap = env_->Snapshot(false);

@@ -141,6 +141,18 @@ struct ExecutiveOptions {
   // robot's own obstacle avoidance would stop it short of the view (BLOCKED).
   double view_clearance_m = 0.5;
   double detection_min_confidence = 0.5;
+  // A detection of the target is a candidate until a second view confirms it: the robot
+  // looks at it again from confirm_distance_m (or from where it stands, if the way there
+  // is not clear) and the search is FOUND only if that view detects the target within
+  // confirm_radius_m of the candidate. An ORB match on a poster or a cupboard front (a
+  // homography that happens to fit) rarely survives a second viewpoint; the object does,
+  // within the detector's recall. A place whose candidates failed
+  // confirm_attempts_per_location times gives no more candidates. Off: the first detection
+  // is the find.
+  bool confirm_detections = true;
+  double confirm_distance_m = 1.2;
+  double confirm_radius_m = 0.5;
+  int confirm_attempts_per_location = 2;
   double detector_recall = 0.9;  // p(detect | in view): the POMDP's detection probability
   double view_process_s = 5.0;   // pan/tilt, settle, capture, detect at a view
   double turn_rate_radps = 0.8;  // for travel times between views
@@ -226,7 +238,18 @@ class SearchExecutive {
   // avoidance ends BLOCKED is tried once more after Unstick() (with a new drive there).
   // True if the target was detected (found_ is set); Cancelled if the search ended;
   // Unavailable if the view was not processed (not reached, or the robot failed it).
-  absl::StatusOr<bool> ProcessView(const views::View& view, uint64_t view_id);
+  // With `confirming`, the view is Confirm()'s: the target's detections are appended there
+  // (no candidate, no confirmation); true if there are any.
+  absl::StatusOr<bool> ProcessView(const views::View& view, uint64_t view_id,
+                                   std::vector<avs::v1::Detection>* confirming = nullptr);
+  // A detection of the target from a view or the robot's stream: the candidate, unless one is
+  // already there, the target was found, or the place gave up its candidates.
+  void OfferCandidate(const avs::v1::Detection& detection);
+  // A candidate from the robot's stream waits for Confirm() (a drive stops for it).
+  bool CandidatePending() const;
+  // The candidate, if any, checked with a second view (ExecutiveOptions::confirm_detections);
+  // found_ when it holds. True if the target is found.
+  bool Confirm();
   // The contingent session over the room's views (`planner` null: the uninformed baseline,
   // every view in the greedy order). True if the target was found.
   absl::StatusOr<bool> SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner);
@@ -275,6 +298,12 @@ class SearchExecutive {
 
   mutable std::mutex mu_;  // guards the fields below (read by other threads)
   std::optional<avs::v1::Detection> found_;
+  std::optional<avs::v1::Detection> candidate_;  // in the map frame
+  struct RejectedSite {
+    double x = 0, y = 0, z = 0;
+    int count = 0;  // candidates there that the second view did not confirm
+  };
+  std::vector<RejectedSite> rejected_;
   int decisions_ = 0;
   int views_ = 0;
   double trajectory_m_ = 0.0;

@@ -117,6 +117,8 @@ class OpenFloor : public SearchEnvironment {
     }
   }
   avs::v1::PlaceMap* place_map() { return &map_; }
+  // The n-th ProcessView command sent (from 0) ends with `detections`; the others see nothing.
+  void ViewSees(int n, std::vector<avs::v1::Detection> detections) { view_detections_[n] = std::move(detections); }
   // Each FollowPath takes `polls` waits before its result, so the executive polls the world
   // in between; at the k-th such wait of the search (from 0) `on_poll(k, map)` may change the
   // place map.
@@ -136,6 +138,12 @@ class OpenFloor : public SearchEnvironment {
       view_commands_[command.process_view().view_id()].push_back({robot_x_, robot_y_, pose.x(), pose.y()});
     }
     avs::v1::CommandResult r = command.has_process_view() ? view_ : drive_;
+    if (command.has_process_view()) {
+      auto seen = view_detections_.find(views_sent_++);
+      if (seen != view_detections_.end()) {
+        for (const avs::v1::Detection& d : seen->second) *r.add_detections() = d;
+      }
+    }
     if (command.has_follow_path() && r.outcome() == avs::v1::COMMAND_OUTCOME_SUCCEEDED) {  // the robot got there
       const auto& goal = command.follow_path().waypoints(command.follow_path().waypoints_size() - 1);
       robot_x_ = goal.x();
@@ -195,6 +203,8 @@ class OpenFloor : public SearchEnvironment {
   RoomGeometry geometry_;
   std::vector<avs::v1::Command> commands_;
   std::map<uint64_t, std::vector<ViewDrive>> view_commands_;
+  std::map<int, std::vector<avs::v1::Detection>> view_detections_;
+  int views_sent_ = 0;
   int polls_per_drive_ = 0, polls_ = 0;
   std::function<void(int, avs::v1::PlaceMap*)> on_poll_;
   std::map<uint64_t, int> waits_;  // per command id
@@ -411,6 +421,74 @@ TEST(ExecutiveTest, NoNoteForADriveThatEndedWell) {
   for (const std::string& note : env.Notes()) {
     EXPECT_THAT(note, ::testing::Not(HasSubstr("FollowPath command"))) << note;
   }
+}
+
+avs::v1::Detection CerealBoxAt(double x, double y, double z) {
+  avs::v1::Detection d;
+  d.mutable_header()->set_frame_id("map");
+  d.set_label("cereal_box");
+  d.set_confidence(0.9f);
+  d.mutable_position()->set_x(x);
+  d.mutable_position()->set_y(y);
+  d.mutable_position()->set_z(z);
+  return d;
+}
+
+std::vector<avs::v1::Command> ViewCommands(const OpenFloor& env) {
+  std::vector<avs::v1::Command> out;
+  for (const avs::v1::Command& c : env.commands()) {
+    if (c.has_process_view()) out.push_back(c);
+  }
+  return out;
+}
+
+// The first view sees the cereal box; the robot looks at it once more, from 1.2 m and aimed
+// at it, and only that second detection, 0.07 m from the first, ends the search FOUND.
+TEST(ExecutiveTest, ASecondViewAimedAtADetectionConfirmsItBeforeTheSearchEndsFound) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8)});
+  env.ViewSees(1, {CerealBoxAt(1.55, 0.45, 0.8)});
+  const SearchOutcome outcome = RunFrontier(&env);
+  ASSERT_EQ(outcome.state, avs::v1::SEARCH_STATE_FOUND) << outcome.reason;
+  ASSERT_TRUE(outcome.found.has_value());
+  EXPECT_NEAR(outcome.found->position().x(), 1.55, 1e-6);
+  const std::vector<avs::v1::Command> views = ViewCommands(env);
+  ASSERT_EQ(views.size(), 2u);
+  const avs::v1::ProcessView& second = views[1].process_view();
+  EXPECT_NEAR(std::hypot(second.pose().x() - 1.5, second.pose().y() - 0.5), ExecutiveOptions{}.confirm_distance_m,
+              1e-6);
+  EXPECT_NEAR(second.pose().yaw(), std::atan2(0.5 - second.pose().y(), 1.5 - second.pose().x()), 1e-6);
+  EXPECT_LT(second.tilt_rad(), 0.0);  // the box is below the camera (1.4 m)
+  EXPECT_THAT(env.Notes(), Contains(HasSubstr("cereal_box confirmed")));
+}
+
+// A detection the second view does not repeat (an ORB match on something else) is no find:
+// the search goes on to its end without the target.
+TEST(ExecutiveTest, ADetectionTheSecondViewDoesNotRepeatIsNoFind) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8)});
+  const SearchOutcome outcome = RunFrontier(&env);
+  EXPECT_EQ(outcome.state, avs::v1::SEARCH_STATE_EXHAUSTED) << outcome.reason;
+  EXPECT_FALSE(outcome.found.has_value());
+  EXPECT_THAT(env.Notes(), Contains(HasSubstr("cereal_box at (1.50, 0.50, 0.80) not confirmed")));
+  // The frontier method's eight views (four headings before and after its drive) and the one
+  // confirming view.
+  EXPECT_EQ(ViewCommands(env).size(), 9u);
+}
+
+// Off (confirm_detections false): the first detection is the find.
+TEST(ExecutiveTest, WithoutConfirmationTheFirstDetectionIsTheFind) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8)});
+  avs::v1::Search search;
+  search.set_method(avs::v1::SEARCH_METHOD_FRONTIER);
+  search.set_target_label("cereal_box");
+  ExecutiveOptions options;
+  options.confirm_detections = false;
+  SearchExecutive executive(search, knowledge::Knowledge{}, &env, options);
+  const SearchOutcome outcome = executive.Run();
+  EXPECT_EQ(outcome.state, avs::v1::SEARCH_STATE_FOUND) << outcome.reason;
+  EXPECT_EQ(ViewCommands(env).size(), 1u);
 }
 
 }  // namespace

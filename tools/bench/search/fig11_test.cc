@@ -155,7 +155,7 @@ TEST_F(Fig11Test, B_FromOffice2ForTheCerealBoxItLeavesTheOfficeUnsearchedAndFind
   const SearchRun run =
       Search(ThreeRooms(), "cereal_box", "k_counter", sim::Pose2{{14.0, 5.0}, M_PI}, 1800, {0.55, 0.0});
   ASSERT_EQ(run.result.outcome, "FOUND") << run.result.reason << "\n" << run.transcript;
-  EXPECT_TRUE(run.result.correct);
+  EXPECT_TRUE(run.result.correct) << run.transcript;
   EXPECT_FALSE(Contains(run.searched_rooms, "office2")) << run.transcript;
   ASSERT_FALSE(run.searched_rooms.empty()) << run.transcript;
   EXPECT_EQ(run.searched_rooms.front(), "kitchen") << run.transcript;
