@@ -80,7 +80,8 @@ absl::Status ParseRobotConfig(common::ConfigReader& r, RobotConfig* c) {
         .Optional("yaw_tolerance_rad", &k.yaw_tolerance_rad, Range{0.001, 1})
         .Optional("heading_gain", &k.heading_gain, Range{0.01, 20})
         .Optional("turn_in_place_rad", &k.turn_in_place_rad, Range{0.05, 3.2})
-        .Optional("blocked_timeout_s", &k.blocked_timeout_s, Range{0.1, 600});
+        .Optional("blocked_timeout_s", &k.blocked_timeout_s, Range{0.1, 600})
+        .Optional("escape_after_s", &k.escape_after_s, Range{0, 600});
   });
   if (r.ok() && c->control.link_abort_s < c->control.link_timeout_s) {
     r.Error("control", "link_abort_s must be >= link_timeout_s");

@@ -94,7 +94,7 @@ void ControlLoop::PointsToBase() noexcept {
   point_count_ = scan_point_count_;
 }
 
-double ControlLoop::FreeArcLength(double curvature, int* blocker) const noexcept {
+double ControlLoop::FreeArcLength(double curvature, int* blocker, double yaw_rad) const noexcept {
   // How far the robot can drive forward along the arc of `curvature` (1/m,
   // positive = left) from its current pose before any laser return enters the
   // circle of robot_radius_m + safety_margin_m around its centre. Closed form per
@@ -109,9 +109,12 @@ double ControlLoop::FreeArcLength(double curvature, int* blocker) const noexcept
   int limiting = -1;
   const bool left = curvature >= 0;
   const double k = std::abs(curvature);
+  const double cy = std::cos(yaw_rad), sy = std::sin(yaw_rad);
   for (int i = 0; i < point_count_; ++i) {
-    const double x = points_[i].x;
-    const double y = left ? points_[i].y : -points_[i].y;  // mirror right turns onto left ones
+    // In the frame of the robot turned by yaw_rad.
+    const double px = cy * points_[i].x + sy * points_[i].y, py = -sy * points_[i].x + cy * points_[i].y;
+    const double x = px;
+    const double y = left ? py : -py;  // mirror right turns onto left ones
     if (x * x + y * y < keep * keep) {
       if (x > 0) {
         if (blocker != nullptr) *blocker = i;
@@ -154,7 +157,76 @@ double ControlLoop::SafeSpeed(double free_m) const noexcept {
   return std::max(0.0, v);
 }
 
-void ControlLoop::Avoid(double v_des, double w_des, double* v, double* w) const noexcept {
+namespace {
+constexpr int kMaxEscapes = 3;           // per command
+constexpr double kEscapeSpeedMps = 0.15;  // the straight drive out
+// A goal nearer than this along the path is not escaped towards: a robot stuck that
+// close to its goal is stuck by it (a view or frontier pose tucked into a corner),
+// and turning away frees nothing but the way back in — it ends BLOCKED as before.
+constexpr double kEscapeMinPathM = 1.0;
+}  // namespace
+
+double ControlLoop::RemainingPathM() const noexcept {
+  double length = 0;
+  double x = pose_.x, y = pose_.y;
+  for (int i = next_waypoint_; i < active_.waypoint_count; ++i) {
+    const Pose2& w = active_.waypoints_odom[static_cast<size_t>(i)];
+    length += std::hypot(w.x - x, w.y - y);
+    x = w.x;
+    y = w.y;
+  }
+  return length;
+}
+
+double ControlLoop::EscapeTurn(double w_des, double now_s) noexcept {
+  // Turning towards the path (w_des) frees nothing when the path runs past a return
+  // at the margin beside the robot (a chair's corner by the way out of a gap between
+  // chair, desk and wall): every forward arc starts towards a return ahead of abeam,
+  // pure pursuit asks for almost no turn, and the robot would stand there until
+  // BLOCKED. A recovery, not a reflex — it starts only when
+  //   - the robot has been obstacle-stopped for escape_after_s (one that a turn
+  //     towards the path frees sooner, the usual case by a door post, drives as it
+  //     always did),
+  //   - at least kEscapeMinPathM of path remains, and
+  //   - the nearest return at the margin ahead lies 25° or more to the side (not an
+  //     obstacle across the way):
+  // turn on the spot, at half the turn-rate limit, to the side needing the smaller
+  // turn until a straight drive of the robot's radius is free (the path's side first
+  // on a tie), then drive that far straight out (Step, 3b: both override the path
+  // follower, which would turn the robot straight back). At most kMaxEscapes per
+  // command, and the blocked timer runs on while turning, so a robot that cannot get
+  // out still ends BLOCKED. No heading within half a turn frees a way: towards the
+  // path as before.
+  const bool stuck = blocked_since_s_ >= 0 && now_s - blocked_since_s_ >= config_.escape_after_s;
+  if (stuck && escape_dir_ == 0 && escape_drive_m_ <= 0 && escapes_ < kMaxEscapes && RemainingPathM() >= kEscapeMinPathM) {
+    const double edge = config_.robot_radius_m + config_.safety_margin_m + 0.02;
+    int nearest = -1;
+    double nearest_d2 = edge * edge;
+    for (int i = 0; i < point_count_; ++i) {
+      const double d2 = points_[i].x * points_[i].x + points_[i].y * points_[i].y;
+      if (points_[i].x > 0 && d2 < nearest_d2) {
+        nearest_d2 = d2;
+        nearest = i;
+      }
+    }
+    // tan 25° = 0.466: within 25° of ahead.
+    if (nearest < 0 || std::abs(points_[nearest].y) < 0.466 * points_[nearest].x) return w_des;
+    const int first = w_des < 0 ? -1 : 1;
+    constexpr double kStep = kPi / 9;  // 20°
+    for (int j = 1; j <= 9 && escape_dir_ == 0; ++j) {
+      for (int side : {first, -first}) {
+        if (FreeArcLength(0.0, nullptr, side * j * kStep) >= config_.robot_radius_m) {
+          escape_dir_ = side;
+          ++escapes_;
+          break;
+        }
+      }
+    }
+  }
+  return escape_dir_ != 0 ? 0.5 * config_.max_angular_radps * escape_dir_ : w_des;
+}
+
+void ControlLoop::Avoid(double v_des, double w_des, double now_s, double* v, double* w) noexcept {
   // Local obstacle avoidance: among arcs near the path follower's, the one that
   // best trades speed against deviation; turning in place is always safe (the
   // body is a circle). No laser: no avoidance (the laser watchdog stops the robot).
@@ -180,9 +252,9 @@ void ControlLoop::Avoid(double v_des, double w_des, double* v, double* w) const 
       *w = speed * k;
     }
   }
-  if (*v < 0.02) {  // boxed in ahead: turn on the spot towards the path
+  if (*v < 0.02) {  // boxed in ahead: turn on the spot (EscapeTurn)
     *v = 0;
-    *w = w_des != 0 ? w_des : 0;
+    *w = EscapeTurn(w_des, now_s);
   }
 }
 
@@ -253,6 +325,9 @@ void ControlLoop::Activate(const ControlCommand& command) noexcept {
   have_active_ = true;
   next_waypoint_ = 0;
   turning_in_place_ = false;
+  escape_dir_ = 0;
+  escape_drive_m_ = 0;
+  escapes_ = 0;
   blocked_since_s_ = -1;
   view_phase_ = ViewPhase::kDrive;
   settled_since_s_ = -1;
@@ -415,14 +490,32 @@ void ControlLoop::Step(double now_s) noexcept {
   // than the robot can stop before the safety margin on the arc it drives.
   if (scan_fresh) ScanToPoints();
   PointsToBase();
+  const bool moving_command =
+      have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView);
+  // 3b. Escaping a return at the margin beside the robot (EscapeTurn): turn until a
+  // straight drive is free, then drive it, whatever the path follower wants.
+  const bool escape_turning = moving_command && escape_dir_ != 0;
+  if (escape_turning) {
+    if (FreeArcLength(0.0) >= config_.robot_radius_m) {
+      escape_dir_ = 0;
+      escape_drive_m_ = config_.robot_radius_m;
+    } else {
+      v = 0;
+      w = 0.5 * config_.max_angular_radps * escape_dir_;
+    }
+  }
+  if (moving_command && escape_drive_m_ > 0) {
+    v = std::min(kEscapeSpeedMps, config_.max_linear_mps);
+    w = 0;
+    escape_drive_m_ -= std::abs(v_meas_) / config_.rate_hz;
+  }
   double v_avoid = v, w_avoid = w;
-  Avoid(v, w, &v_avoid, &w_avoid);
-  const bool obstacle_stop = v > 0.02 && v_avoid < 0.02;
+  Avoid(v, w, now_s, &v_avoid, &w_avoid);
+  if (v_avoid < 0.02) escape_drive_m_ = 0;  // the straight way out closed again
+  const bool obstacle_stop = (v > 0.02 && v_avoid < 0.02) || escape_turning;
   const double v_des = v, w_des = w;
   v = v_avoid;
   w = w_avoid;
-  const bool moving_command =
-      have_active_ && (active_.kind == CommandKind::kFollowPath || active_.kind == CommandKind::kProcessView);
   if (obstacle_stop && moving_command) {
     if (blocked_since_s_ < 0) blocked_since_s_ = now_s;
     if (now_s - blocked_since_s_ > config_.blocked_timeout_s) {

@@ -77,6 +77,10 @@ struct ControlConfig {
   double heading_gain = 2.0;
   double turn_in_place_rad = 0.3;  // once turning on the spot (error > 60°), turn until within this
   double blocked_timeout_s = 15.0;  // obstacle-stopped this long → command BLOCKED
+  // Obstacle-stopped this long with the nearest return at the margin off to the side:
+  // turn on the spot until a straight way is free and drive it out (a recovery, at
+  // most 3 per command; ControlLoop::EscapeTurn). >= blocked_timeout_s: never.
+  double escape_after_s = 3.0;
   // Local obstacle avoidance (curvature-velocity arcs checked against the laser).
   double avoidance_horizon_m = 2.0;         // arcs are checked this far ahead
   double avoidance_deviation_weight = 0.3;  // score per 1/m of curvature away from the path's
@@ -151,9 +155,14 @@ class ControlLoop {
   void PointsToBase() noexcept;
   // `blocker` (may be null): index into points_ of the return that limits the
   // arc, -1 if none does.
-  double FreeArcLength(double curvature, int* blocker = nullptr) const noexcept;
+  // With `yaw_rad`, for the robot turned on the spot by that much first.
+  double FreeArcLength(double curvature, int* blocker = nullptr, double yaw_rad = 0.0) const noexcept;
+  // Boxed in ahead: the turn rate on the spot that frees a way (see Avoid).
+  double EscapeTurn(double w_des, double now_s) noexcept;
+  // Along the active command's waypoints from the current pose (m).
+  double RemainingPathM() const noexcept;
   double SafeSpeed(double free_m) const noexcept;
-  void Avoid(double v_des, double w_des, double* v, double* w) const noexcept;
+  void Avoid(double v_des, double w_des, double now_s, double* v, double* w) noexcept;
   void Finish(CommandOutcome outcome, double now_s, const StopReason& reason = {}) noexcept;
   // A reason with the context every stop carries (link silence, scan age, time scale).
   StopReason ReasonAt(StopCause cause, double now_s) const noexcept;
@@ -179,6 +188,12 @@ class ControlLoop {
   bool have_active_ = false;
   int next_waypoint_ = 0;
   bool turning_in_place_ = false;
+  // Escaping a return at the margin beside the robot (EscapeTurn): the side it turns to
+  // (+1 left, -1 right; 0: not turning), then the straight drive still to go, and the
+  // escapes begun for the active command (at most 3, control_loop.cc).
+  int escape_dir_ = 0;
+  double escape_drive_m_ = 0;
+  int escapes_ = 0;
   double blocked_since_s_ = -1;
   // PROCESSVIEW and the pan-tilt unit.
   ViewPhase view_phase_ = ViewPhase::kDrive;

@@ -151,6 +151,34 @@ TEST(ControlLoopTest, SteersAroundAPillarOnTheWayToItsGoal) {
   EXPECT_GE(closest, rig.config.robot_radius_m + rig.config.safety_margin_m - 0.01);
 }
 
+// The robot stands with a post's surface 0.33 m from its centre at 60° to its right,
+// inside radius + margin (0.45 m here), and its goal straight ahead: every forward arc
+// starts towards the post. Turning towards the path asks for no turn at all, so the
+// robot used to stand there until BLOCKED; it turns away on the spot until a way is
+// free, drives out and reaches the goal, never closer to the post than it started.
+TEST(ControlLoopTest, BoxedInByAReturnInsideTheMarginItTurnsAwayAndDrivesOut) {
+  Rig rig;
+  const double start_gap = 0.33;
+  const double a = -M_PI / 3;
+  const FakeLaser::Pillar post{(start_gap + 0.05) * std::cos(a), (start_gap + 0.05) * std::sin(a), 0.05};
+  ASSERT_LT(start_gap, rig.config.robot_radius_m + rig.config.safety_margin_m);
+  rig.FollowTo(3.0, 0.0);
+  double closest = 1e9;
+  std::optional<CommandDone> done;
+  for (int i = 0; i < 3000 && !done; ++i) {
+    rig.laser.SetScene(rig.loop->pose_odom(), 1e9, {post});
+    rig.Run(0.01);
+    const Pose2& p = rig.loop->pose_odom();
+    closest = std::min(closest, std::hypot(p.x - post.x, p.y - post.y) - post.radius);
+    CommandDone d;
+    if (rig.done.TryPop(&d)) done = d;
+  }
+  ASSERT_TRUE(done.has_value()) << "still going after 30 s at " << rig.loop->pose_odom().x << ", "
+                                << rig.loop->pose_odom().y;
+  EXPECT_EQ(done->outcome, CommandOutcome::kSucceeded) << "ended at " << done->pose_odom.x << ", " << done->pose_odom.y;
+  EXPECT_GE(closest, start_gap - 0.01);
+}
+
 TEST(ControlLoopTest, LinkSilenceZeroesVelocityInTheSameCycle) {
   Rig rig;
   rig.FollowTo(10.0, 0.0);
