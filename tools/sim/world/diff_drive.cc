@@ -103,13 +103,18 @@ DriveStepResult DiffDriveRobot::Step(const World& world, double dt_s) {
     in_contact_ = true;
   }
 
+  // A contact stops the body's translation only: the step's turn still happens in full (the
+  // body is a circle; turning cannot press it further into anything), and the wheels spin on
+  // — they slip, and the encoders count what they turned (as the drives' position counters
+  // do). A robot pushing on against a desk while its path turns it away keeps turning.
   const Pose2 before = X_map_base_;
   X_map_base_ = IntegrateArc(X_map_base_, fraction * ds_true, fraction * dth_true);
-  X_odom_base_ = IntegrateArc(X_odom_base_, fraction * ds, fraction * dth);
-  wheels_.left_angle_rad += fraction * dphi_l;
-  wheels_.right_angle_rad += fraction * dphi_r;
-  wheels_.left_velocity_radps = result.collided ? 0.0 : vl;
-  wheels_.right_velocity_radps = result.collided ? 0.0 : vr;
+  X_map_base_.yaw_rad = WrapAngle(X_map_base_.yaw_rad + (1.0 - fraction) * dth_true);
+  X_odom_base_ = IntegrateArc(X_odom_base_, ds, dth);
+  wheels_.left_angle_rad += dphi_l;
+  wheels_.right_angle_rad += dphi_r;
+  wheels_.left_velocity_radps = vl;
+  wheels_.right_velocity_radps = vr;
   // A contact ends once the robot is clear of it by kContactReleaseM.
   if (in_contact_ && !result.collided &&
       map.DistanceToNearest(X_map_base_.p, body, radius + 2 * kContactReleaseM) > radius + kContactReleaseM) {

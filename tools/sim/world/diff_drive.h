@@ -22,13 +22,14 @@
 //
 // Collisions: the body is a vertical cylinder (body_radius_m, body_height_m).
 // A step whose swept disc would touch a wall, closed door, furniture or object
-// overlapping [0, body_height_m] is cut short where contact begins (found by
-// bisection; the sweep follows the chord of the step's arc, exact for straight
-// motion and close for the short steps of a 100 Hz loop), both wheels stop (their speeds become 0, as a stalled drive would
-// report) and the contact counts as one collision — pushing on against the same
-// obstacle in the following steps does not count again until the robot has
-// been at least 1 cm clear of every obstacle. Turning in place never collides
-// (the body is a circle).
+// overlapping [0, body_height_m] moves the body only as far as contact begins
+// (found by bisection; the sweep follows the chord of the step's arc, exact for
+// straight motion and close for the short steps of a 100 Hz loop); its turn
+// still happens in full, and the wheels spin on: they slip, and X_odom_base
+// counts what they turned, as the drives' encoders do. The contact counts as one
+// collision — pushing on against the same obstacle in the following steps does
+// not count again until the robot has been at least 1 cm clear of every
+// obstacle. Turning in place never collides (the body is a circle).
 //
 // Determinism: noise comes from a std::mt19937_64 seeded at construction.
 #pragma once

@@ -104,7 +104,7 @@ TEST(SimDiffDriveTest, CollisionStopsTheRobotAndCountsOnce) {
   EXPECT_TRUE(collided);
   EXPECT_EQ(robot.collision_count(), 1);
   EXPECT_TRUE(robot.in_contact());
-  EXPECT_EQ(robot.wheels().left_velocity_radps, 0.0);
+  EXPECT_EQ(robot.wheels().left_velocity_radps, 8.0);  // spinning on the spot: the wheels slip
   const double radius = robot.options().body_radius_m;
   EXPECT_LT(robot.X_map_base().p.x, 10 - radius);
   EXPECT_GT(robot.X_map_base().p.x, 10 - radius - 1e-3);  // stopped at contact
@@ -117,6 +117,29 @@ TEST(SimDiffDriveTest, CollisionStopsTheRobotAndCountsOnce) {
   robot.SetWheelVelocityCommand(5, 5);
   Drive(robot, world, 5.0);
   EXPECT_EQ(robot.collision_count(), 2);
+}
+
+// Pressed against the wall and still driving on while it turns (an arc into the wall): the
+// body stops at the contact but turns as its wheels do, so odometry keeps the body's heading
+// (it used to stand still while the wheels turned, and odometry drifted by the whole turn);
+// what the wheels drove on is slip, and odometry counts it.
+TEST(SimDiffDriveTest, PressedAgainstAWallTheBodyStillTurnsAsItsWheelsDo) {
+  const World world = RoomWorld(10, 4, {2, 2});
+  DiffDriveRobot robot(Noiseless(), {{2, 2}, 0}, 1);
+  robot.SetWheelVelocityCommand(8, 8);
+  Drive(robot, world, 30.0);  // into the east wall
+  ASSERT_TRUE(robot.in_contact());
+  const Pose2 at_wall = robot.X_map_base();
+  const double left0 = robot.wheels().left_angle_rad, right0 = robot.wheels().right_angle_rad;
+  robot.SetWheelVelocityCommand(3, 5);  // forward and to the left: into the wall, turning
+  Drive(robot, world, 1.0);
+  const double r = robot.options().wheel_radius_m, b = robot.options().track_width_m;
+  const double wheels_turn = r * ((robot.wheels().right_angle_rad - right0) - (robot.wheels().left_angle_rad - left0)) / b;
+  EXPECT_GT(wheels_turn, 0.3);
+  EXPECT_NEAR(robot.X_map_base().yaw_rad, WrapAngle(at_wall.yaw_rad + wheels_turn), 1e-9);
+  EXPECT_NEAR(WrapAngle(robot.X_odom_base().yaw_rad - robot.X_map_base().yaw_rad), 0.0, 1e-9);
+  EXPECT_LT(robot.X_map_base().p.x, 10 - robot.options().body_radius_m);
+  EXPECT_GT(robot.X_odom_base().p.x - 2.0, robot.X_map_base().p.x - 2.0 + 0.1);  // slip, counted
 }
 
 TEST(SimDiffDriveTest, ClosedDoorBlocksMotionOpenDoorLetsThrough) {
@@ -166,7 +189,7 @@ TEST(SimDiffDriveTest, TeleportedIntoContactCanOnlyBackAway) {
   Drive(robot, world, 1.0);
   EXPECT_NEAR(robot.X_map_base().p.x, 9.9, 1e-9);
   robot.SetWheelVelocityCommand(-5, -5);
-  Drive(robot, world, 1.0);
+  Drive(robot, world, 2.0);  // the wheels first slow from their slipping +5 rad/s
   EXPECT_LT(robot.X_map_base().p.x, 9.6);
 }
 
