@@ -262,14 +262,20 @@ void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection) {
   }
   std::lock_guard<std::mutex> lock(mu_);
   if (found_ || candidate_) return;
+  // The robot's stream reports in the odom frame: Confirm() checks those once in the map.
   const avs::v1::Vector3& p = detection.position();
+  if (detection.header().frame_id() != "odom" && GaveUpAt(p.x(), p.y(), p.z())) return;
+  candidate_ = detection;
+}
+
+bool SearchExecutive::GaveUpAt(double x, double y, double z) const {
   for (const RejectedSite& r : rejected_) {
     if (r.count >= options_.confirm_attempts_per_location &&
-        std::hypot(std::hypot(p.x() - r.x, p.y() - r.y), p.z() - r.z) <= options_.confirm_radius_m) {
-      return;
+        std::hypot(std::hypot(x - r.x, y - r.y), z - r.z) <= options_.confirm_radius_m) {
+      return true;
     }
   }
-  candidate_ = detection;
+  return false;
 }
 
 bool SearchExecutive::CandidatePending() const {
@@ -300,6 +306,10 @@ bool SearchExecutive::Confirm() {
          o.y() + std::sin(o.yaw()) * p.x + std::cos(o.yaw()) * p.y};
   }
   const double z = c->position().z();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (GaveUpAt(p.x, p.y, z)) return false;
+  }
   const mapping::Vec2 robot{snap->robot_x_m, snap->robot_y_m};
   const double d = std::hypot(robot.x - p.x, robot.y - p.y);
   // From confirm_distance_m of it: on the line back to the robot, else up to 90° either side

@@ -144,9 +144,12 @@ struct ExecutiveOptions {
   // A detection of the target is a candidate until a second view confirms it: the robot
   // looks at it again from confirm_distance_m (or from where it stands, if the way there
   // is not clear) and the search is FOUND only if that view detects the target within
-  // confirm_radius_m of the candidate. An ORB match on a poster or a cupboard front (a
-  // homography that happens to fit) rarely survives a second viewpoint; the object does,
-  // within the detector's recall. A place whose candidates failed
+  // confirm_radius_m of the candidate. What a second viewpoint rarely repeats: an ORB
+  // match on something else (a homography that happens to fit), and a true detection
+  // placed wrongly because the map→odom correction the view was sent with no longer held
+  // at the capture (on three_rooms, odometry drifting while the body was pressed against
+  // a table put the box 4.1 m from where it was). The object itself survives it, within
+  // the detector's recall. A place whose candidates failed
   // confirm_attempts_per_location times gives no more candidates. Off: the first detection
   // is the find.
   bool confirm_detections = true;
@@ -245,6 +248,9 @@ class SearchExecutive {
   // A detection of the target from a view or the robot's stream: the candidate, unless one is
   // already there, the target was found, or the place gave up its candidates.
   void OfferCandidate(const avs::v1::Detection& detection);
+  // Whether candidates at (x, y, z) (map frame) failed confirm_attempts_per_location times.
+  // Needs mu_.
+  bool GaveUpAt(double x, double y, double z) const;
   // A candidate from the robot's stream waits for Confirm() (a drive stops for it).
   bool CandidatePending() const;
   // The candidate, if any, checked with a second view (ExecutiveOptions::confirm_detections);

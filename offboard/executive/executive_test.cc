@@ -476,6 +476,22 @@ TEST(ExecutiveTest, ADetectionTheSecondViewDoesNotRepeatIsNoFind) {
   EXPECT_EQ(ViewCommands(env).size(), 9u);
 }
 
+// Something at one place that looks like the target from the frontier method's own views
+// but never from a view aimed at it: two confirmations fail, then that place gives no more
+// candidates — every later view sees it, and none of them is taken for a find.
+TEST(ExecutiveTest, APlaceWhoseDetectionsTwiceFailedConfirmationGivesNoMoreCandidates) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  // Views 1 and 3 are the two confirmations; from view 4 on every view would confirm.
+  for (int n : {0, 2, 4, 5, 6, 7, 8, 9, 10, 11}) env.ViewSees(n, {CerealBoxAt(1.5, 0.5, 0.8)});
+  const SearchOutcome outcome = RunFrontier(&env);
+  EXPECT_EQ(outcome.state, avs::v1::SEARCH_STATE_EXHAUSTED) << outcome.reason;
+  EXPECT_EQ(ViewCommands(env).size(), 10u);  // eight of its own, two confirmations
+  const std::vector<std::string> notes = env.Notes();
+  EXPECT_EQ(std::count_if(notes.begin(), notes.end(),
+                          [](const std::string& n) { return n.find("not confirmed") != std::string::npos; }),
+            2);
+}
+
 // Off (confirm_detections false): the first detection is the find.
 TEST(ExecutiveTest, WithoutConfirmationTheFirstDetectionIsTheFind) {
   OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
