@@ -157,6 +157,16 @@ std::vector<mapping::Vec2> SampledLegs(const std::vector<mapping::Vec2>& corners
 // Whether the straight line from `a` to `b` keeps `clearance_m` from every obstacle the
 // costmap holds: every cell along it (sampled at half the resolution) traversable and that far
 // from the nearest occupied cell.
+// A detection placed in the map with correction `from` (pose of odom in map), placed with
+// `to` instead: the same point in odom.
+void Replace(avs::v1::Detection* d, const avs::v1::Pose2D& from, const avs::v1::Pose2D& to) {
+  const double dx = d->position().x() - from.x(), dy = d->position().y() - from.y();
+  const double ox = std::cos(from.yaw()) * dx + std::sin(from.yaw()) * dy;
+  const double oy = -std::sin(from.yaw()) * dx + std::cos(from.yaw()) * dy;
+  d->mutable_position()->set_x(to.x() + std::cos(to.yaw()) * ox - std::sin(to.yaw()) * oy);
+  d->mutable_position()->set_y(to.y() + std::sin(to.yaw()) * ox + std::cos(to.yaw()) * oy);
+}
+
 bool StraightLineClear(const mapping::Costmap& costmap, mapping::Vec2 a, mapping::Vec2 b, double clearance_m) {
   const double length = std::hypot(b.x - a.x, b.y - a.y);
   const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * costmap.resolution_m()))));
@@ -693,6 +703,7 @@ SearchExecutive::Drive SearchExecutive::LookAround() {
 absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint64_t view_id,
                                                   std::vector<avs::v1::Detection>* confirming) {
   avs::v1::CommandResult result;
+  avs::v1::Pose2D sent_correction;  // the map→odom correction the view command carried
   for (int attempt = 0;; ++attempt) {
     absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(true);
     if (!snap.ok()) return snap.status();
@@ -721,6 +732,7 @@ absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint6
     pv->mutable_pose()->set_y(view.y_m);
     pv->mutable_pose()->set_yaw(view.yaw_rad);
     *pv->mutable_map_to_odom() = snap->map_to_odom;
+    sent_correction = snap->map_to_odom.pose();
     pv->set_pan_rad(0.0);
     pv->set_tilt_rad(view.tilt_rad);
     pv->add_labels(search_.target_label());
@@ -743,7 +755,14 @@ absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint6
     EmitNote(why);
     if (Unstick() != Drive::kReached) return absl::UnavailableError(why);
   }
-  for (const avs::v1::Detection& det : result.detections()) {
+  // The robot placed the view's detections in the map with the correction the command
+  // carried (link: the view's map_to_odom). Odometry drifts on while the robot drives to the
+  // view and turns there, and the world model's correction follows it: re-placed with the
+  // correction now, the detections sit where the robot's odometry at the capture says, as
+  // the map has it now.
+  absl::StatusOr<WorldSnapshot> now = env_->Snapshot(false);
+  for (avs::v1::Detection det : result.detections()) {
+    if (now.ok() && det.header().frame_id() == "map") Replace(&det, sent_correction, now->map_to_odom.pose());
     avs::v1::SearchEvent e;
     *e.mutable_detection() = det;
     env_->Emit(std::move(e));

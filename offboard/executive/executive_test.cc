@@ -60,6 +60,7 @@ class OpenFloor : public SearchEnvironment {
     s.place_map = map_;
     s.robot_x_m = robot_x_;
     s.robot_y_m = robot_y_;
+    *s.map_to_odom.mutable_pose() = map_to_odom_;
     if (with_costmap) s.costmap = costmap_;
     return s;
   }
@@ -119,6 +120,14 @@ class OpenFloor : public SearchEnvironment {
   avs::v1::PlaceMap* place_map() { return &map_; }
   // The n-th ProcessView command sent (from 0) ends with `detections`; the others see nothing.
   void ViewSees(int n, std::vector<avs::v1::Detection> detections) { view_detections_[n] = std::move(detections); }
+  // Once the n-th ProcessView command is sent, the world model's map→odom correction is
+  // (x, y, yaw): odometry drifted while the robot took that view.
+  void CorrectionAfterView(int n, double x, double y, double yaw) {
+    correction_view_ = n;
+    correction_.set_x(x);
+    correction_.set_y(y);
+    correction_.set_yaw(yaw);
+  }
   // Each FollowPath takes `polls` waits before its result, so the executive polls the world
   // in between; at the k-th such wait of the search (from 0) `on_poll(k, map)` may change the
   // place map.
@@ -139,6 +148,7 @@ class OpenFloor : public SearchEnvironment {
     }
     avs::v1::CommandResult r = command.has_process_view() ? view_ : drive_;
     if (command.has_process_view()) {
+      if (views_sent_ == correction_view_) map_to_odom_ = correction_;
       auto seen = view_detections_.find(views_sent_++);
       if (seen != view_detections_.end()) {
         for (const avs::v1::Detection& d : seen->second) *r.add_detections() = d;
@@ -205,6 +215,8 @@ class OpenFloor : public SearchEnvironment {
   std::map<uint64_t, std::vector<ViewDrive>> view_commands_;
   std::map<int, std::vector<avs::v1::Detection>> view_detections_;
   int views_sent_ = 0;
+  int correction_view_ = -1;
+  avs::v1::Pose2D correction_, map_to_odom_;
   int polls_per_drive_ = 0, polls_ = 0;
   std::function<void(int, avs::v1::PlaceMap*)> on_poll_;
   std::map<uint64_t, int> waits_;  // per command id
@@ -490,6 +502,27 @@ TEST(ExecutiveTest, APlaceWhoseDetectionsTwiceFailedConfirmationGivesNoMoreCandi
   EXPECT_EQ(std::count_if(notes.begin(), notes.end(),
                           [](const std::string& n) { return n.find("not confirmed") != std::string::npos; }),
             2);
+}
+
+// The first view's detection was placed by the robot with the correction the command
+// carried; while it took the view, the world model's correction moved on by 1 m (odometry
+// drifted). Re-placed with the new one, the detection is where the confirming view, sent
+// with the new correction, sees the box again; left where the robot put it, it would be
+// 1 m off and never confirmed.
+TEST(ExecutiveTest, AViewsDetectionsArePlacedWithTheCorrectionAtItsResult) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8)});    // placed with the identity correction
+  env.CorrectionAfterView(0, 1.0, 0.0, 0.0);        // odom's origin is at (1, 0) in the map now
+  env.ViewSees(1, {CerealBoxAt(2.5, 0.5, 0.8)});    // the confirming view, with the new one
+  const SearchOutcome outcome = RunFrontier(&env);
+  ASSERT_EQ(outcome.state, avs::v1::SEARCH_STATE_FOUND) << outcome.reason;
+  EXPECT_NEAR(outcome.found->position().x(), 2.5, 1e-6);
+  const std::vector<avs::v1::Command> views = ViewCommands(env);
+  ASSERT_EQ(views.size(), 2u);
+  const avs::v1::ProcessView& second = views[1].process_view();
+  EXPECT_NEAR(std::hypot(second.pose().x() - 2.5, second.pose().y() - 0.5), ExecutiveOptions{}.confirm_distance_m,
+              1e-6);
+  EXPECT_NEAR(second.map_to_odom().pose().x(), 1.0, 1e-12);
 }
 
 // Off (confirm_detections false): the first detection is the find.
