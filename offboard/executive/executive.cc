@@ -154,19 +154,24 @@ std::vector<mapping::Vec2> SampledLegs(const std::vector<mapping::Vec2>& corners
   return out;
 }
 
-// Whether the straight line from `a` to `b` keeps `clearance_m` from every obstacle the
-// costmap holds: every cell along it (sampled at half the resolution) traversable and that far
-// from the nearest occupied cell.
+mapping::Pose2 PoseOf(const avs::v1::Pose2D& p) { return {{p.x(), p.y()}, p.yaw()}; }
+
 // A detection placed in the map with correction `from` (pose of odom in map), placed with
 // `to` instead: the same point in odom.
 void Replace(avs::v1::Detection* d, const avs::v1::Pose2D& from, const avs::v1::Pose2D& to) {
-  const double dx = d->position().x() - from.x(), dy = d->position().y() - from.y();
-  const double ox = std::cos(from.yaw()) * dx + std::sin(from.yaw()) * dy;
-  const double oy = -std::sin(from.yaw()) * dx + std::cos(from.yaw()) * dy;
-  d->mutable_position()->set_x(to.x() + std::cos(to.yaw()) * ox - std::sin(to.yaw()) * oy);
-  d->mutable_position()->set_y(to.y() + std::sin(to.yaw()) * ox + std::cos(to.yaw()) * oy);
+  const mapping::Vec2 p =
+      PoseOf(to) * (PoseOf(from).Inverse() * mapping::Vec2{d->position().x(), d->position().y()});
+  d->mutable_position()->set_x(p.x);
+  d->mutable_position()->set_y(p.y);
 }
 
+double Distance3(const avs::v1::Vector3& a, double x, double y, double z) {
+  return std::hypot(std::hypot(a.x() - x, a.y() - y), a.z() - z);
+}
+
+// Whether the straight line from `a` to `b` keeps `clearance_m` from every obstacle the
+// costmap holds: every cell along it (sampled at half the resolution) traversable and that far
+// from the nearest occupied cell.
 bool StraightLineClear(const mapping::Costmap& costmap, mapping::Vec2 a, mapping::Vec2 b, double clearance_m) {
   const double length = std::hypot(b.x - a.x, b.y - a.y);
   const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * costmap.resolution_m()))));
@@ -278,14 +283,16 @@ void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection) {
   candidate_ = detection;
 }
 
-bool SearchExecutive::GaveUpAt(double x, double y, double z) const {
-  for (const RejectedSite& r : rejected_) {
-    if (r.count >= options_.confirm_attempts_per_location &&
-        std::hypot(std::hypot(x - r.x, y - r.y), z - r.z) <= options_.confirm_radius_m) {
-      return true;
-    }
+SearchExecutive::RejectedSite* SearchExecutive::RejectedSiteAt(double x, double y, double z) {
+  for (RejectedSite& r : rejected_) {
+    if (std::hypot(std::hypot(x - r.x, y - r.y), z - r.z) <= options_.confirm_radius_m) return &r;
   }
-  return false;
+  return nullptr;
+}
+
+bool SearchExecutive::GaveUpAt(double x, double y, double z) {
+  const RejectedSite* site = RejectedSiteAt(x, y, z);
+  return site != nullptr && site->count >= options_.confirm_attempts_per_location;
 }
 
 bool SearchExecutive::CandidatePending() const {
@@ -310,11 +317,7 @@ bool SearchExecutive::Confirm() {
   }
   // The robot's stream reports in the odom frame; views in the map frame.
   mapping::Vec2 p{c->position().x(), c->position().y()};
-  if (c->header().frame_id() == "odom") {
-    const avs::v1::Pose2D& o = snap->map_to_odom.pose();
-    p = {o.x() + std::cos(o.yaw()) * p.x - std::sin(o.yaw()) * p.y,
-         o.y() + std::sin(o.yaw()) * p.x + std::cos(o.yaw()) * p.y};
-  }
+  if (c->header().frame_id() == "odom") p = PoseOf(snap->map_to_odom.pose()) * p;
   const double z = c->position().z();
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -352,8 +355,7 @@ bool SearchExecutive::Confirm() {
   const avs::v1::Detection* match = nullptr;
   for (const avs::v1::Detection& det : seen) {
     if (det.confidence() < options_.detection_min_confidence) continue;
-    const double e = std::hypot(std::hypot(det.position().x() - p.x, det.position().y() - p.y),
-                                det.position().z() - z);
+    const double e = Distance3(det.position(), p.x, p.y, z);
     if (e <= options_.confirm_radius_m && (match == nullptr || det.confidence() > match->confidence())) match = &det;
   }
   {
@@ -361,17 +363,14 @@ bool SearchExecutive::Confirm() {
     if (match != nullptr) {
       found_ = *match;
     } else {
-      auto site = std::find_if(rejected_.begin(), rejected_.end(), [&](const RejectedSite& x) {
-        return std::hypot(std::hypot(p.x - x.x, p.y - x.y), z - x.z) <= options_.confirm_radius_m;
-      });
-      if (site == rejected_.end()) site = rejected_.insert(rejected_.end(), RejectedSite{p.x, p.y, z, 0});
+      RejectedSite* site = RejectedSiteAt(p.x, p.y, z);
+      if (site == nullptr) site = &rejected_.emplace_back(RejectedSite{p.x, p.y, z, 0});
       ++site->count;
     }
   }
   if (match != nullptr) {
     EmitNote(absl::StrFormat("%s confirmed: the second view saw it %.2f m from the first", c->label(),
-                             std::hypot(std::hypot(match->position().x() - p.x, match->position().y() - p.y),
-                                        match->position().z() - z)));
+                             Distance3(match->position(), p.x, p.y, z)));
     return true;
   }
   EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (%s): the search goes on", c->label(), p.x, p.y, z,
@@ -760,7 +759,8 @@ absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint6
   // view and turns there, and the world model's correction follows it: re-placed with the
   // correction now, the detections sit where the robot's odometry at the capture says, as
   // the map has it now.
-  absl::StatusOr<WorldSnapshot> now = env_->Snapshot(false);
+  absl::StatusOr<WorldSnapshot> now =
+      result.detections().empty() ? absl::NotFoundError("nothing to place") : env_->Snapshot(false);
   for (avs::v1::Detection det : result.detections()) {
     if (now.ok() && det.header().frame_id() == "map") Replace(&det, sent_correction, now->map_to_odom.pose());
     avs::v1::SearchEvent e;

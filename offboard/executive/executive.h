@@ -248,9 +248,11 @@ class SearchExecutive {
   // A detection of the target from a view or the robot's stream: the candidate, unless one is
   // already there, the target was found, or the place gave up its candidates.
   void OfferCandidate(const avs::v1::Detection& detection);
-  // Whether candidates at (x, y, z) (map frame) failed confirm_attempts_per_location times.
-  // Needs mu_.
-  bool GaveUpAt(double x, double y, double z) const;
+  // The rejected site within confirm_radius_m of (x, y, z) (map frame), or null; and
+  // whether candidates there failed confirm_attempts_per_location times. Both need mu_.
+  struct RejectedSite;
+  RejectedSite* RejectedSiteAt(double x, double y, double z);
+  bool GaveUpAt(double x, double y, double z);
   // A candidate from the robot's stream waits for Confirm() (a drive stops for it).
   bool CandidatePending() const;
   // The candidate, if any, checked with a second view (ExecutiveOptions::confirm_detections);
@@ -304,7 +306,7 @@ class SearchExecutive {
 
   mutable std::mutex mu_;  // guards the fields below (read by other threads)
   std::optional<avs::v1::Detection> found_;
-  std::optional<avs::v1::Detection> candidate_;  // in the map frame
+  std::optional<avs::v1::Detection> candidate_;  // as reported: map frame (views) or odom (stream)
   struct RejectedSite {
     double x = 0, y = 0, z = 0;
     int count = 0;  // candidates there that the second view did not confirm

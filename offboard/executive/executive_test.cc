@@ -454,6 +454,12 @@ std::vector<avs::v1::Command> ViewCommands(const OpenFloor& env) {
   return out;
 }
 
+// A confirming view of the point (x, y): from confirm_distance_m, facing it.
+void ExpectAimedAt(const avs::v1::ProcessView& view, double x, double y) {
+  EXPECT_NEAR(std::hypot(view.pose().x() - x, view.pose().y() - y), ExecutiveOptions{}.confirm_distance_m, 1e-6);
+  EXPECT_NEAR(view.pose().yaw(), std::atan2(y - view.pose().y(), x - view.pose().x()), 1e-6);
+}
+
 // The first view sees the cereal box; the robot looks at it once more, from 1.2 m and aimed
 // at it, and only that second detection, 0.07 m from the first, ends the search FOUND.
 TEST(ExecutiveTest, ASecondViewAimedAtADetectionConfirmsItBeforeTheSearchEndsFound) {
@@ -467,9 +473,7 @@ TEST(ExecutiveTest, ASecondViewAimedAtADetectionConfirmsItBeforeTheSearchEndsFou
   const std::vector<avs::v1::Command> views = ViewCommands(env);
   ASSERT_EQ(views.size(), 2u);
   const avs::v1::ProcessView& second = views[1].process_view();
-  EXPECT_NEAR(std::hypot(second.pose().x() - 1.5, second.pose().y() - 0.5), ExecutiveOptions{}.confirm_distance_m,
-              1e-6);
-  EXPECT_NEAR(second.pose().yaw(), std::atan2(0.5 - second.pose().y(), 1.5 - second.pose().x()), 1e-6);
+  ExpectAimedAt(second, 1.5, 0.5);
   EXPECT_LT(second.tilt_rad(), 0.0);  // the box is below the camera (1.4 m)
   EXPECT_THAT(env.Notes(), Contains(HasSubstr("cereal_box confirmed")));
 }
@@ -520,8 +524,7 @@ TEST(ExecutiveTest, AViewsDetectionsArePlacedWithTheCorrectionAtItsResult) {
   const std::vector<avs::v1::Command> views = ViewCommands(env);
   ASSERT_EQ(views.size(), 2u);
   const avs::v1::ProcessView& second = views[1].process_view();
-  EXPECT_NEAR(std::hypot(second.pose().x() - 2.5, second.pose().y() - 0.5), ExecutiveOptions{}.confirm_distance_m,
-              1e-6);
+  ExpectAimedAt(second, 2.5, 0.5);
   EXPECT_NEAR(second.map_to_odom().pose().x(), 1.0, 1e-12);
 }
 
