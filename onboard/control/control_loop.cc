@@ -112,8 +112,7 @@ double ControlLoop::FreeArcLength(double curvature, int* blocker, double yaw_rad
   const double cy = std::cos(yaw_rad), sy = std::sin(yaw_rad);
   for (int i = 0; i < point_count_; ++i) {
     // In the frame of the robot turned by yaw_rad.
-    const double px = cy * points_[i].x + sy * points_[i].y, py = -sy * points_[i].x + cy * points_[i].y;
-    const double x = px;
+    const double x = cy * points_[i].x + sy * points_[i].y, py = -sy * points_[i].x + cy * points_[i].y;
     const double y = left ? py : -py;  // mirror right turns onto left ones
     if (x * x + y * y < keep * keep) {
       if (x > 0) {
@@ -198,7 +197,8 @@ double ControlLoop::EscapeTurn(double w_des, double now_s) noexcept {
   // out still ends BLOCKED. No heading within half a turn frees a way: towards the
   // path as before.
   const bool stuck = blocked_since_s_ >= 0 && now_s - blocked_since_s_ >= config_.escape_after_s;
-  if (stuck && escape_dir_ == 0 && escape_drive_m_ <= 0 && escapes_ < kMaxEscapes && RemainingPathM() >= kEscapeMinPathM) {
+  const bool may_begin = stuck && escape_dir_ == 0 && escape_drive_m_ <= 0 && escapes_ < kMaxEscapes;
+  if (may_begin && RemainingPathM() >= kEscapeMinPathM) {
     const double edge = config_.robot_radius_m + config_.safety_margin_m + 0.02;
     int nearest = -1;
     double nearest_d2 = edge * edge;
@@ -223,7 +223,7 @@ double ControlLoop::EscapeTurn(double w_des, double now_s) noexcept {
       }
     }
   }
-  return escape_dir_ != 0 ? 0.5 * config_.max_angular_radps * escape_dir_ : w_des;
+  return escape_dir_ != 0 ? EscapeTurnRate() : w_des;
 }
 
 void ControlLoop::Avoid(double v_des, double w_des, double now_s, double* v, double* w) noexcept {
@@ -501,7 +501,7 @@ void ControlLoop::Step(double now_s) noexcept {
       escape_drive_m_ = config_.robot_radius_m;
     } else {
       v = 0;
-      w = 0.5 * config_.max_angular_radps * escape_dir_;
+      w = EscapeTurnRate();
     }
   }
   if (moving_command && escape_drive_m_ > 0) {

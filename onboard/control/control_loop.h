@@ -159,6 +159,8 @@ class ControlLoop {
   double FreeArcLength(double curvature, int* blocker = nullptr, double yaw_rad = 0.0) const noexcept;
   // Boxed in ahead: the turn rate on the spot that frees a way (see Avoid).
   double EscapeTurn(double w_des, double now_s) noexcept;
+  // While escaping: on the spot at half the turn-rate limit, to escape_dir_'s side.
+  double EscapeTurnRate() const noexcept { return 0.5 * config_.max_angular_radps * escape_dir_; }
   // Along the active command's waypoints from the current pose (m).
   double RemainingPathM() const noexcept;
   double SafeSpeed(double free_m) const noexcept;

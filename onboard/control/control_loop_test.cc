@@ -133,22 +133,46 @@ TEST(ControlLoopTest, NeverEntersTheSafetyMarginWhateverTheCommand) {
   }
 }
 
+// Drives the rig among `pillars` (fixed in odom) for up to `seconds` or until the active
+// command ends: how close the body came to any pillar's surface, when the robot first
+// turned more than 0.05 rad from its start heading, and how the command ended.
+struct PillarRun {
+  double closest = 1e9;
+  double first_turn_s = -1;
+  std::optional<CommandDone> done;
+};
+PillarRun RunAmongPillars(Rig& rig, const std::vector<FakeLaser::Pillar>& pillars, double seconds) {
+  PillarRun run;
+  const double yaw0 = rig.loop->pose_odom().yaw;
+  for (int i = 0; i < static_cast<int>(seconds / 0.01) && !run.done; ++i) {
+    rig.laser.SetScene(rig.loop->pose_odom(), 1e9, pillars);
+    rig.Run(0.01);
+    const Pose2& p = rig.loop->pose_odom();
+    for (const FakeLaser::Pillar& q : pillars) {
+      run.closest = std::min(run.closest, std::hypot(p.x - q.x, p.y - q.y) - q.radius);
+    }
+    const bool turned = std::abs(std::remainder(p.yaw - yaw0, 2 * M_PI)) > 0.05;
+    if (run.first_turn_s < 0 && turned) run.first_turn_s = 0.01 * (i + 1);
+    CommandDone d;
+    if (rig.done.TryPop(&d)) run.done = d;
+  }
+  return run;
+}
+
+// A post whose surface is `gap` from the robot's centre at 60° to its right.
+FakeLaser::Pillar PostAtTheRight(double gap) {
+  const double a = -M_PI / 3;
+  return {(gap + 0.05) * std::cos(a), (gap + 0.05) * std::sin(a), 0.05};
+}
+
 TEST(ControlLoopTest, SteersAroundAPillarOnTheWayToItsGoal) {
   Rig rig;
   const FakeLaser::Pillar pillar{2.0, 0.05, 0.2};
   rig.FollowTo(4.0, 0.0);
-  double closest = 1e9;
-  bool succeeded = false;
-  for (int i = 0; i < 3000 && !succeeded; ++i) {
-    rig.laser.SetScene(rig.loop->pose_odom(), 1e9, {pillar});
-    rig.Run(0.01);
-    const Pose2& p = rig.loop->pose_odom();
-    closest = std::min(closest, std::hypot(p.x - pillar.x, p.y - pillar.y) - pillar.radius);
-    CommandDone done;
-    while (rig.done.TryPop(&done)) succeeded = done.outcome == CommandOutcome::kSucceeded;
-  }
+  const PillarRun run = RunAmongPillars(rig, {pillar}, 30.0);
+  const bool succeeded = run.done && run.done->outcome == CommandOutcome::kSucceeded;
   EXPECT_TRUE(succeeded) << "stuck at " << rig.loop->pose_odom().x << ", " << rig.loop->pose_odom().y;
-  EXPECT_GE(closest, rig.config.robot_radius_m + rig.config.safety_margin_m - 0.01);
+  EXPECT_GE(run.closest, rig.config.robot_radius_m + rig.config.safety_margin_m - 0.01);
 }
 
 // The robot stands with a post's surface 0.33 m from its centre at 60° to its right,
@@ -159,24 +183,28 @@ TEST(ControlLoopTest, SteersAroundAPillarOnTheWayToItsGoal) {
 TEST(ControlLoopTest, BoxedInByAReturnInsideTheMarginItTurnsAwayAndDrivesOut) {
   Rig rig;
   const double start_gap = 0.33;
-  const double a = -M_PI / 3;
-  const FakeLaser::Pillar post{(start_gap + 0.05) * std::cos(a), (start_gap + 0.05) * std::sin(a), 0.05};
   ASSERT_LT(start_gap, rig.config.robot_radius_m + rig.config.safety_margin_m);
   rig.FollowTo(3.0, 0.0);
-  double closest = 1e9;
-  std::optional<CommandDone> done;
-  for (int i = 0; i < 3000 && !done; ++i) {
-    rig.laser.SetScene(rig.loop->pose_odom(), 1e9, {post});
-    rig.Run(0.01);
-    const Pose2& p = rig.loop->pose_odom();
-    closest = std::min(closest, std::hypot(p.x - post.x, p.y - post.y) - post.radius);
-    CommandDone d;
-    if (rig.done.TryPop(&d)) done = d;
-  }
-  ASSERT_TRUE(done.has_value()) << "still going after 30 s at " << rig.loop->pose_odom().x << ", "
-                                << rig.loop->pose_odom().y;
-  EXPECT_EQ(done->outcome, CommandOutcome::kSucceeded) << "ended at " << done->pose_odom.x << ", " << done->pose_odom.y;
-  EXPECT_GE(closest, start_gap - 0.01);
+  const PillarRun run = RunAmongPillars(rig, {PostAtTheRight(start_gap)}, 30.0);
+  ASSERT_TRUE(run.done.has_value()) << "still going after 30 s at " << rig.loop->pose_odom().x << ", "
+                                    << rig.loop->pose_odom().y;
+  EXPECT_EQ(run.done->outcome, CommandOutcome::kSucceeded)
+      << "ended at " << run.done->pose_odom.x << ", " << run.done->pose_odom.y;
+  EXPECT_GE(run.closest, start_gap - 0.01);
+  // A recovery: the robot holds its heading while obstacle-stopped for escape_after_s.
+  EXPECT_GE(run.first_turn_s, rig.config.escape_after_s);
+}
+
+// The same post, but the goal only 0.6 m ahead: a goal that close which the robot cannot
+// reach is not escaped from (turning away frees only the way back in). It ends BLOCKED
+// after blocked_timeout_s, facing where it did.
+TEST(ControlLoopTest, ANearGoalBehindAReturnAtTheMarginEndsBlockedWithoutAnEscape) {
+  Rig rig([](ControlConfig* c) { c->blocked_timeout_s = 6.0; });
+  rig.FollowTo(0.6, 0.0);
+  const PillarRun run = RunAmongPillars(rig, {PostAtTheRight(0.33)}, 10.0);
+  ASSERT_TRUE(run.done.has_value());
+  EXPECT_EQ(run.done->outcome, CommandOutcome::kBlocked);
+  EXPECT_LT(run.first_turn_s, 0.0) << "turned at " << run.first_turn_s << " s";
 }
 
 TEST(ControlLoopTest, LinkSilenceZeroesVelocityInTheSameCycle) {
