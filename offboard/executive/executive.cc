@@ -271,7 +271,7 @@ void SearchExecutive::OnDetection(const avs::v1::Detection& detection) {
   OfferCandidate(detection);
 }
 
-void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection) {
+void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection, const views::View* from) {
   if (detection.label() != search_.target_label() || detection.confidence() < options_.detection_min_confidence) {
     return;
   }
@@ -281,6 +281,8 @@ void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection) {
   const avs::v1::Vector3& p = detection.position();
   if (detection.header().frame_id() != "odom" && GaveUpAt(p.x(), p.y(), p.z())) return;
   candidate_ = detection;
+  candidate_view_.reset();
+  if (from != nullptr) candidate_view_ = *from;
 }
 
 SearchExecutive::RejectedSite* SearchExecutive::RejectedSiteAt(double x, double y, double z) {
@@ -302,11 +304,14 @@ bool SearchExecutive::CandidatePending() const {
 
 bool SearchExecutive::Confirm() {
   std::optional<avs::v1::Detection> c;
+  std::optional<views::View> detected_from;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (found_) return true;
     c = std::move(candidate_);
     candidate_.reset();
+    detected_from = std::move(candidate_view_);
+    candidate_view_.reset();
     if (c && !options_.confirm_detections) found_ = std::move(c);
     if (found_ || !c) return found_.has_value();
   }
@@ -327,10 +332,19 @@ bool SearchExecutive::Confirm() {
   const double d = std::hypot(robot.x - p.x, robot.y - p.y);
   // From confirm_distance_m of it: on the line back to the robot, else up to 90° either side
   // of that line, at the first point where the costmap leaves the robot room (a planned
-  // path takes it there, ProcessView); else from where it stands.
-  views::View v;
-  v.x_m = robot.x;
-  v.y_m = robot.y;
+  // path takes it there, ProcessView); else from where it stands, aimed at it. If the robot
+  // cannot get to that view, the view that detected it is taken again (a new capture with
+  // the correction of now; where the candidate was misplaced it lands elsewhere). Only a
+  // view taken counts for or against the candidate.
+  auto aimed_from = [&](mapping::Vec2 from) {
+    views::View v;
+    v.x_m = from.x;
+    v.y_m = from.y;
+    v.yaw_rad = std::atan2(p.y - v.y_m, p.x - v.x_m);
+    v.tilt_rad = std::atan2(z - v.z_m, std::max(std::hypot(p.x - v.x_m, p.y - v.y_m), 0.1));
+    return v;
+  };
+  std::vector<views::View> poses;
   if (snap->costmap != nullptr) {
     const double back = d > 1e-3 ? std::atan2(robot.y - p.y, robot.x - p.x) : snap->robot_yaw_rad + kPi;
     for (double turn : {0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5}) {
@@ -339,20 +353,24 @@ bool SearchExecutive::Confirm() {
       const mapping::CellIndex cell = snap->costmap->CellAt(q);
       if (snap->costmap->bounds().Contains(cell) && snap->costmap->Traversable(cell) &&
           snap->costmap->ClearanceM(cell) >= options_.view_clearance_m) {
-        v.x_m = q.x;
-        v.y_m = q.y;
+        poses.push_back(aimed_from(q));
         break;
       }
     }
   }
-  const double range = std::hypot(p.x - v.x_m, p.y - v.y_m);
-  v.yaw_rad = std::atan2(p.y - v.y_m, p.x - v.x_m);
-  v.tilt_rad = std::atan2(z - v.z_m, std::max(range, 0.1));
-  EmitNote(absl::StrFormat("%s detected at (%.2f, %.2f, %.2f): confirming it from (%.2f, %.2f), %.1f m away",
-                           c->label(), p.x, p.y, z, v.x_m, v.y_m, range));
-  std::vector<avs::v1::Detection> seen;
-  absl::StatusOr<bool> r = ProcessView(v, next_view_id_++, &seen);
+  if (poses.empty()) poses.push_back(aimed_from(robot));
+  poses.push_back(detected_from ? *detected_from : aimed_from(robot));
   const avs::v1::Detection* match = nullptr;
+  std::vector<avs::v1::Detection> seen;
+  absl::StatusOr<bool> r = absl::UnavailableError("no confirming view");
+  for (const views::View& v : poses) {
+    EmitNote(absl::StrFormat("%s detected at (%.2f, %.2f, %.2f): confirming it from (%.2f, %.2f), %.1f m away",
+                             c->label(), p.x, p.y, z, v.x_m, v.y_m, std::hypot(p.x - v.x_m, p.y - v.y_m)));
+    seen.clear();
+    r = ProcessView(v, next_view_id_++, &seen);
+    if (!r.ok() && r.status().code() == absl::StatusCode::kCancelled) return false;
+    if (r.ok()) break;
+  }
   for (const avs::v1::Detection& det : seen) {
     if (det.confidence() < options_.detection_min_confidence) continue;
     const double e = Distance3(det.position(), p.x, p.y, z);
@@ -362,7 +380,7 @@ bool SearchExecutive::Confirm() {
     std::lock_guard<std::mutex> lock(mu_);
     if (match != nullptr) {
       found_ = *match;
-    } else {
+    } else if (r.ok()) {
       RejectedSite* site = RejectedSiteAt(p.x, p.y, z);
       if (site == nullptr) site = &rejected_.emplace_back(RejectedSite{p.x, p.y, z, 0});
       ++site->count;
@@ -770,7 +788,7 @@ absl::StatusOr<bool> SearchExecutive::ProcessView(const views::View& view, uint6
     if (confirming != nullptr) {
       confirming->push_back(det);
     } else {
-      OfferCandidate(det);
+      OfferCandidate(det, &view);
     }
   }
   if (confirming != nullptr) return !confirming->empty();
@@ -788,6 +806,9 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
       views::SpreadObjectProbability(*geometry->tree, geometry->bounds, std::max(p, 1e-9));
   if (!dist.ok()) return dist.status();
   if (snap.costmap == nullptr) return absl::InvalidArgumentError("CALCULATEVIEWS needs a snapshot with the costmap");
+  // A later round plans for what the earlier rounds' views did not rule out.
+  const int round = ++view_rounds_[room_id];
+  ApplyMisses(room_id, *geometry->tree, &*dist);
   const mapping::Costmap* costmap = snap.costmap.get();
   const views::RoomBounds bounds = geometry->bounds;
   const double clearance = options_.view_clearance_m;
@@ -822,9 +843,13 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
   rec.views_calculated = true;
   rec.search_s = plan->plan.total_cost_s;
   rec.search_success_probability = rv.covered_fraction * options_.detector_recall;
-  EmitNote(absl::StrFormat("CALCULATEVIEWS room %d: %d views of %d candidates cover %.0f%% of where the %s may be "
+  EmitNote(absl::StrFormat("CALCULATEVIEWS room %d%s: %d views of %d candidates cover %.0f%% of where the %s may be "
                            "(p=%.2f in the room), %.0f s to process",
-                           room_id, static_cast<int>(rv.views.size()), plan->num_candidates,
+                           room_id,
+                           round > 1 ? absl::StrFormat(" (round %d, β=%.2f so far)", round,
+                                                       rv.distribution->searched_fraction())
+                                     : "",
+                           static_cast<int>(rv.views.size()), plan->num_candidates,
                            100 * rv.covered_fraction, search_.target_label(), p, rec.search_s));
   room_views_[room_id] = std::move(rv);
   return absl::OkStatus();
@@ -836,8 +861,42 @@ void SearchExecutive::ApplyMiss(int64_t room_id, const views::View& view) {
   absl::StatusOr<views::MissUpdate> update =
       views::ApplyMissedView(*it->second.tree, view, options_.views.camera, options_.sensor, &*it->second.distribution);
   if (!update.ok()) return;
+  missed_views_[room_id].push_back(view);
   rooms_[room_id].searched_fraction = update->beta;
   env_->ReportSearchedFraction(room_id, search_.target_label(), update->beta);
+}
+
+void SearchExecutive::ApplyMisses(int64_t room_id, const octomap::OcTree& tree, views::TargetDistribution* dist) const {
+  auto it = missed_views_.find(room_id);
+  if (it == missed_views_.end()) return;
+  for (const views::View& v : it->second) {
+    (void)views::ApplyMissedView(tree, v, options_.views.camera, options_.sensor, dist);
+  }
+}
+
+bool SearchExecutive::ReopenIfMapGrew(int64_t room_id) {
+  if (view_rounds_[room_id] >= options_.max_view_rounds) return false;
+  absl::StatusOr<RoomGeometry> geometry = env_->RoomGeometryOf(room_id);
+  if (!geometry.ok() || geometry->tree == nullptr) return false;
+  absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
+  if (!snap.ok()) return false;
+  absl::StatusOr<views::TargetDistribution> dist = views::SpreadObjectProbability(
+      *geometry->tree, geometry->bounds, std::max(RoomTargetProbability(snap->place_map, room_id), 1e-9));
+  if (!dist.ok()) return false;
+  ApplyMisses(room_id, *geometry->tree, &*dist);
+  RoomRecord& rec = rooms_[room_id];
+  const double beta_now = dist->searched_fraction();
+  if (beta_now > rec.searched_fraction - options_.regrown_beta_drop) return false;
+  EmitNote(absl::StrFormat("room %d: its map grew while the robot looked; its views searched β=%.2f of the map they "
+                           "were planned on, %.2f of the map now: the room is open to new views",
+                           room_id, rec.searched_fraction, beta_now));
+  rec.searched_fraction = beta_now;
+  rec.views_calculated = false;
+  rec.search_s = -1.0;  // the planner's defaults until the new round's views are known
+  rec.search_success_probability = -1.0;
+  env_->ReportSearchedFraction(room_id, search_.target_label(), beta_now);
+  room_views_.erase(room_id);
+  return true;
 }
 
 absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner) {
@@ -860,7 +919,7 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
       if (seen.ok() && *seen) return true;
       if (seen.ok()) ApplyMiss(room_id, rv.views[k]);  // a view not processed observed nothing
     }
-    rooms_[room_id].exhausted = true;
+    rooms_[room_id].exhausted = true;  // the paper's baseline searches each room once
     return false;
   }
   absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
@@ -910,6 +969,8 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
     if (!decision.ok()) return decision.status();
   }
   const bool found = decision->type == planner::ViewDecisionType::kFound || Found();
+  // However the session ended, it reasoned over the views planned on the room's map then.
+  if (!found && ReopenIfMapGrew(room_id)) return false;
   if (!found) {
     rooms_[room_id].exhausted = true;
     const char* why = decision->type == planner::ViewDecisionType::kGiveUp       ? "leaving is better than looking on"

@@ -156,6 +156,16 @@ struct ExecutiveOptions {
   double confirm_distance_m = 1.2;
   double confirm_radius_m = 0.5;
   int confirm_attempts_per_location = 2;
+  // A room's views are planned on its 3-D map as it is at CALCULATEVIEWS; the robot maps
+  // more of the room while it takes them (a desk behind the one it came in by). When they
+  // are all processed without the target and β, the searched fraction over the room's map
+  // as it is then (every processed view's miss applied to a fresh distribution), lies
+  // regrown_beta_drop or more below β over the map the views were planned on, the room is
+  // not exhausted: it is open to a new CALCULATEVIEWS round, whose distribution starts with
+  // those misses applied. At most max_view_rounds rounds per room. The informed search only:
+  // the uninformed baseline searches each room once, as the paper's (§VIII-A).
+  int max_view_rounds = 3;
+  double regrown_beta_drop = 0.1;
   double detector_recall = 0.9;  // p(detect | in view): the POMDP's detection probability
   double view_process_s = 5.0;   // pan/tilt, settle, capture, detect at a view
   double turn_rate_radps = 0.8;  // for travel times between views
@@ -247,7 +257,8 @@ class SearchExecutive {
                                    std::vector<avs::v1::Detection>* confirming = nullptr);
   // A detection of the target from a view or the robot's stream: the candidate, unless one is
   // already there, the target was found, or the place gave up its candidates.
-  void OfferCandidate(const avs::v1::Detection& detection);
+  // `from`: the view that detected it (null: the robot's stream).
+  void OfferCandidate(const avs::v1::Detection& detection, const views::View* from = nullptr);
   // The rejected site within confirm_radius_m of (x, y, z) (map frame), or null; and
   // whether candidates there failed confirm_attempts_per_location times. Both need mu_.
   struct RejectedSite;
@@ -262,6 +273,11 @@ class SearchExecutive {
   // every view in the greedy order). True if the target was found.
   absl::StatusOr<bool> SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner);
   void ApplyMiss(int64_t room_id, const views::View& view);
+  // `dist` over room_id's map now, with the misses of its processed views applied.
+  void ApplyMisses(int64_t room_id, const octomap::OcTree& tree, views::TargetDistribution* dist) const;
+  // The room's views all ended without the target: reopens it for a new CALCULATEVIEWS round
+  // if its map grew (max_view_rounds, regrown_beta_drop). True if reopened.
+  bool ReopenIfMapGrew(int64_t room_id);
   double RoomTargetProbability(const avs::v1::PlaceMap& map, int64_t room_id) const;
 
   void EmitDecision(const planner::ReplanResult& result);
@@ -280,6 +296,10 @@ class SearchExecutive {
 
   std::map<int64_t, RoomRecord> rooms_;
   std::map<int64_t, RoomViews> room_views_;
+  // Per room, the views processed without a detection over every CALCULATEVIEWS round, and
+  // the rounds so far.
+  std::map<int64_t, std::vector<views::View>> missed_views_;
+  std::map<int64_t, int> view_rounds_;
   std::vector<int64_t> abandoned_placeholders_;
   // Known map: places the robot stood at (the nearest place at each step of the baselines'
   // loop, and the place driven to); a room with none of them is still to be visited. Rooms
@@ -307,6 +327,7 @@ class SearchExecutive {
   mutable std::mutex mu_;  // guards the fields below (read by other threads)
   std::optional<avs::v1::Detection> found_;
   std::optional<avs::v1::Detection> candidate_;  // as reported: map frame (views) or odom (stream)
+  std::optional<views::View> candidate_view_;     // the view that detected it, if a view did
   struct RejectedSite {
     double x = 0, y = 0, z = 0;
     int count = 0;  // candidates there that the second view did not confirm

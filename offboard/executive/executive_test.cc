@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -31,6 +32,8 @@ namespace {
 
 using ::testing::Contains;
 using ::testing::HasSubstr;
+
+avs::v1::CommandResult Result(avs::v1::CommandOutcome outcome, const std::string& message);
 
 class OpenFloor : public SearchEnvironment {
  public:
@@ -120,6 +123,23 @@ class OpenFloor : public SearchEnvironment {
   avs::v1::PlaceMap* place_map() { return &map_; }
   // The n-th ProcessView command sent (from 0) ends with `detections`; the others see nothing.
   void ViewSees(int n, std::vector<avs::v1::Detection> detections) { view_detections_[n] = std::move(detections); }
+  // The n-th ProcessView command ends TIMED_OUT (the robot did not get to the view).
+  void ViewTimesOut(int n) { view_timeouts_.insert(n); }
+  // Once n ProcessView commands were sent, room 1's 3-D map also holds a side table
+  // [-2.0, -1.5] x [-2.0, -1.5], 0.7 m high, on the robot's side of the counter: the robot
+  // mapped more of the room while it took its views. (After MakeAKitchenWithACounter.)
+  void SideTableAfterViews(int n) {
+    grow_after_views_ = n;
+    auto grown = std::make_shared<octomap::OcTree>(*geometry_.tree);
+    for (double x = -1.95; x < -1.5; x += 0.1) {
+      for (double y = -1.95; y < -1.5; y += 0.1) {
+        for (double z = 0.05; z < 0.7; z += 0.1) {
+          for (int hit = 0; hit < 3; ++hit) grown->updateNode(octomap::point3d(x, y, z), true);
+        }
+      }
+    }
+    grown_ = std::move(grown);
+  }
   // Once the n-th ProcessView command is sent, the world model's map→odom correction is
   // (x, y, yaw): odometry drifted while the robot took that view.
   void CorrectionAfterView(int n, double x, double y, double yaw) {
@@ -137,6 +157,7 @@ class OpenFloor : public SearchEnvironment {
   }
   absl::StatusOr<RoomGeometry> RoomGeometryOf(int64_t room) override {
     if (room != 1 || geometry_.tree == nullptr) return absl::NotFoundError("no rooms here");
+    if (grown_ != nullptr && views_sent_ >= grow_after_views_) return RoomGeometry{grown_, geometry_.bounds};
     return geometry_;
   }
   absl::StatusOr<uint64_t> Send(avs::v1::Command command) override {
@@ -149,6 +170,7 @@ class OpenFloor : public SearchEnvironment {
     avs::v1::CommandResult r = command.has_process_view() ? view_ : drive_;
     if (command.has_process_view()) {
       if (views_sent_ == correction_view_) map_to_odom_ = correction_;
+      if (view_timeouts_.count(views_sent_) > 0) r = Result(avs::v1::COMMAND_OUTCOME_TIMED_OUT, "took too long");
       auto seen = view_detections_.find(views_sent_++);
       if (seen != view_detections_.end()) {
         for (const avs::v1::Detection& d : seen->second) *r.add_detections() = d;
@@ -214,6 +236,9 @@ class OpenFloor : public SearchEnvironment {
   std::vector<avs::v1::Command> commands_;
   std::map<uint64_t, std::vector<ViewDrive>> view_commands_;
   std::map<int, std::vector<avs::v1::Detection>> view_detections_;
+  std::set<int> view_timeouts_;
+  int grow_after_views_ = -1;
+  std::shared_ptr<const octomap::OcTree> grown_;
   int views_sent_ = 0;
   int correction_view_ = -1;
   avs::v1::Pose2D correction_, map_to_odom_;
@@ -526,6 +551,66 @@ TEST(ExecutiveTest, AViewsDetectionsArePlacedWithTheCorrectionAtItsResult) {
   const avs::v1::ProcessView& second = views[1].process_view();
   ExpectAimedAt(second, 2.5, 0.5);
   EXPECT_NEAR(second.map_to_odom().pose().x(), 1.0, 1e-12);
+}
+
+// The robot cannot get to the confirming view (it ends TIMED_OUT): that is no evidence
+// against the candidate. The view that detected it is taken again, and its second
+// detection there confirms it.
+TEST(ExecutiveTest, AConfirmingViewTheRobotCannotGetToGivesWayToTheDetectingViewAgain) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8)});
+  env.ViewTimesOut(1);
+  env.ViewSees(2, {CerealBoxAt(1.52, 0.5, 0.8)});
+  const SearchOutcome outcome = RunFrontier(&env);
+  ASSERT_EQ(outcome.state, avs::v1::SEARCH_STATE_FOUND) << outcome.reason;
+  const std::vector<avs::v1::Command> views = ViewCommands(env);
+  ASSERT_EQ(views.size(), 3u);
+  ExpectAimedAt(views[1].process_view(), 1.5, 0.5);
+  const avs::v1::Pose2D& first = views[0].process_view().pose();
+  const avs::v1::Pose2D& again = views[2].process_view().pose();
+  EXPECT_DOUBLE_EQ(again.x(), first.x());
+  EXPECT_DOUBLE_EQ(again.y(), first.y());
+  EXPECT_DOUBLE_EQ(again.yaw(), first.yaw());
+  EXPECT_DOUBLE_EQ(views[2].process_view().tilt_rad(), views[0].process_view().tilt_rad());
+  EXPECT_THAT(env.Notes(), Contains(HasSubstr("cereal_box confirmed")));
+}
+
+// A room whose 3-D map grew while the robot took its views (a side table it had not seen
+// when the views were planned) is not searched to threshold: it gets a new round of
+// views, planned with the earlier views' misses applied; at most max_view_rounds rounds.
+// A room whose map did not change gets one.
+TEST(ExecutiveTest, ARoomWhoseMapGrewWhileTheRobotLookedGetsANewRoundOfViews) {
+  auto rounds = [](const std::vector<std::string>& notes) {
+    return std::count_if(notes.begin(), notes.end(),
+                         [](const std::string& n) { return n.find("CALCULATEVIEWS room 1") != std::string::npos; });
+  };
+  const ExecutiveOptions options;
+  {
+    OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
+                  /*counter=*/true);
+    env.MakeAKitchenWithACounter();
+    EXPECT_EQ(RunInformed(&env, options).state, avs::v1::SEARCH_STATE_EXHAUSTED);
+    EXPECT_EQ(rounds(env.Notes()), 1);
+    EXPECT_THAT(env.Notes(), testing::Not(Contains(HasSubstr("open to new views"))));
+  }
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
+                /*counter=*/true);
+  env.MakeAKitchenWithACounter();
+  env.SideTableAfterViews(1);
+  EXPECT_EQ(RunInformed(&env, options).state, avs::v1::SEARCH_STATE_EXHAUSTED);
+  const std::vector<std::string> notes = env.Notes();
+  EXPECT_THAT(notes, Contains(HasSubstr("its map grew while the robot looked")));
+  EXPECT_THAT(notes, Contains(HasSubstr("CALCULATEVIEWS room 1 (round 2")));
+  EXPECT_GE(rounds(notes), 2);
+  EXPECT_LE(rounds(notes), options.max_view_rounds);
+  // The second round looks at the side table.
+  bool side_table = false;
+  for (const avs::v1::Command& c : ViewCommands(env)) {
+    const avs::v1::Pose2D& pose = c.process_view().pose();
+    side_table |= std::hypot(pose.x() + 1.75, pose.y() + 1.75) < 2.0 &&
+                  std::cos(std::atan2(-1.75 - pose.y(), -1.75 - pose.x()) - pose.yaw()) > 0.8;
+  }
+  EXPECT_TRUE(side_table) << "no view faced the side table";
 }
 
 // Off (confirm_detections false): the first detection is the find.
