@@ -38,8 +38,9 @@ struct SearchRunnerOptions {
   // The executive plans drives and views on a costmap whose lethal radius is the robot's
   // radius plus most of its onboard safety margin (firmware_config/robot.yaml: 0.25 + 0.1 m;
   // the inflation penalty keeps paths centred), so the robot's own obstacle avoidance rarely
-  // stops it short of a planned path, while 0.8 m doors stay passable.
-  mapping::CostmapOptions costmap = {.robot_radius_m = 0.3};
+  // stops it short of a planned path, while 0.8 m doors stay passable. Beyond it, to the
+  // whole margin, paths pass only where there is no way around (keep_clear_m, costmap.h).
+  mapping::CostmapOptions costmap = {.robot_radius_m = 0.3, .keep_clear_m = 0.35};
 };
 
 class SearchRunner {

@@ -21,6 +21,11 @@ absl::Status ValidateCostmapOptions(const CostmapOptions& o) {
   if (!std::isfinite(o.max_penalty) || o.max_penalty < 0) return bad("max_penalty", o.max_penalty, ">= 0");
   if (!std::isfinite(o.unknown_penalty) || o.unknown_penalty < 0)
     return bad("unknown_penalty", o.unknown_penalty, ">= 0");
+  if (!std::isfinite(o.keep_clear_m) ||
+      (o.keep_clear_m != 0 && (o.keep_clear_m < o.robot_radius_m || o.keep_clear_m > o.inflation_radius_m))) {
+    return bad("keep_clear_m", o.keep_clear_m, "0 or a number in [robot_radius_m, inflation_radius_m]");
+  }
+  if (!std::isfinite(o.narrow_penalty) || o.narrow_penalty < 0) return bad("narrow_penalty", o.narrow_penalty, ">= 0");
   return absl::OkStatus();
 }
 
@@ -29,7 +34,8 @@ namespace {
 bool SameOptions(const CostmapOptions& a, const CostmapOptions& b) {
   return a.robot_radius_m == b.robot_radius_m && a.inflation_radius_m == b.inflation_radius_m &&
          a.max_penalty == b.max_penalty && a.unknown_traversable == b.unknown_traversable &&
-         a.unknown_penalty == b.unknown_penalty;
+         a.unknown_penalty == b.unknown_penalty && a.keep_clear_m == b.keep_clear_m &&
+         a.narrow_penalty == b.narrow_penalty;
 }
 
 }  // namespace
@@ -79,6 +85,7 @@ absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapO
       const double x = (options.inflation_radius_m - d) / ramp;
       penalty = options.max_penalty * x * x;
     }
+    if (d < options.keep_clear_m) penalty += options.narrow_penalty;
     if (s == CellState::kUnknown) penalty += options.unknown_penalty;
     map.factor_[i] = static_cast<float>(1.0 + penalty);
   }

@@ -8,6 +8,14 @@
 //   robot_radius_m ≤ d < inflation_radius_m
 //                                       penalty = max_penalty · ((R − d)/(R − r))²
 //   otherwise                           penalty 0
+// and, with keep_clear_m > robot_radius_m, narrow_penalty more where
+// d < keep_clear_m: the band the robot's own avoidance keeps free of laser
+// returns (its radius plus safety margin, onboard control), where the robot
+// stops rather than drives. A path detours some metres (about narrow_penalty
+// times the length it would run in the band) rather than squeeze through a gap
+// between furniture a little narrower than the robot passes, and still crosses
+// the band where there is no way around (a doorway the map shows a cell or two
+// narrower than it is).
 // Unknown cells are not inflated (they are not obstacles); they are either
 // untraversable or traversable with an extra penalty (unknown_traversable,
 // unknown_penalty). Cells outside the grid are untraversable.
@@ -35,6 +43,9 @@ struct CostmapOptions {
   double max_penalty = 3.0;
   bool unknown_traversable = false;
   double unknown_penalty = 1.0;
+  // 0 (no band) or in [robot_radius_m, inflation_radius_m]; see the header comment.
+  double keep_clear_m = 0.0;
+  double narrow_penalty = 20.0;
 };
 
 absl::Status ValidateCostmapOptions(const CostmapOptions& options);

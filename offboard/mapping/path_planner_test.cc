@@ -171,6 +171,60 @@ TEST(PathPlannerTest, GoesAroundAWallAndKeepsClearOfIt) {
   EXPECT_GT(path->turning_rad, 0.5);
 }
 
+TEST(CostmapTest, TheBandTheRobotKeepsClearCostsNarrowPenaltyMore) {
+  const OccupancyGrid g = Room(60, 40);
+  CostmapOptions o;
+  o.keep_clear_m = 0.35;  // radius 0.25 + a 0.1 m margin
+  const Costmap map = *Costmap::Build(g, o);
+  const Costmap plain = *Costmap::Build(g, CostmapOptions{});
+  // 0.30 m from the wall: inside the band, traversable, 20 more than without it.
+  EXPECT_TRUE(map.Traversable({5, 20}));
+  EXPECT_NEAR(map.Factor({5, 20}), plain.Factor({5, 20}) + 20.0, 1e-4);
+  EXPECT_FLOAT_EQ(map.Factor({7, 20}), plain.Factor({7, 20}));  // 0.40 m: beyond it
+  EXPECT_FALSE(map.Traversable({3, 20}));                        // lethal stays lethal
+
+  o.keep_clear_m = 0.2;  // inside the lethal radius
+  EXPECT_THAT(Costmap::Build(g, o).status().message(), HasSubstr("keep_clear_m"));
+  o.keep_clear_m = 0.7;  // beyond the inflation radius: the clearance is not known there
+  EXPECT_THAT(Costmap::Build(g, o).status().message(), HasSubstr("keep_clear_m"));
+}
+
+// The row (y cell) at which `path` crosses column x = 40.
+double CrossingY(const Path& path) {
+  for (const CellIndex& c : path.cells) {
+    if (c.x == 40) return c.y;
+  }
+  return -1;
+}
+
+TEST(PathPlannerTest, AGapNarrowerThanTheRobotPassesIsTakenOnlyWithoutAWayAround) {
+  // An 80 × 70 room split at x = 40 by a wall with two openings: 0.6 m at y = 4..15 (the
+  // robot's centre would be 0.33 m from either side, inside a 0.35 m keep-clear band) on the
+  // straight line from start to goal, and 1 m at y = 50..69, a 3.5 m detour away.
+  std::vector<CellIndex> wall;
+  for (int y = 0; y < 50; ++y) {
+    if (y < 4 || y > 15) wall.push_back({40, y});
+  }
+  CostmapOptions band;
+  band.keep_clear_m = 0.35;
+  const PlannerOptions po;
+  const OccupancyGrid two = Room(80, 70, wall);
+  const absl::StatusOr<Path> plain = PlanPath(*Costmap::Build(two, CostmapOptions{}), At(10, 10), 0.0, At(70, 10), po);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  EXPECT_LE(CrossingY(*plain), 15);  // through the narrow gap
+  const absl::StatusOr<Path> around = PlanPath(*Costmap::Build(two, band), At(10, 10), 0.0, At(70, 10), po);
+  ASSERT_TRUE(around.ok()) << around.status();
+  EXPECT_GE(CrossingY(*around), 50);  // through the wide one
+
+  // With the wide opening walled up, the narrow gap is the way.
+  for (int y = 50; y < 70; ++y) wall.push_back({40, y});
+  const absl::StatusOr<Path> only =
+      PlanPath(*Costmap::Build(Room(80, 70, wall), band), At(10, 10), 0.0, At(70, 10), po);
+  ASSERT_TRUE(only.ok()) << only.status();
+  EXPECT_GE(CrossingY(*only), 4);
+  EXPECT_LE(CrossingY(*only), 15);
+}
+
 TEST(PathPlannerTest, SaysWhyItCannotPlan) {
   // Two rooms, the right one closed off.
   std::vector<CellIndex> wall;

@@ -54,7 +54,8 @@ namespace avs::offboard::world_model {
 
 struct WorldModelOptions {
   mapping::MapperOptions mapper;
-  mapping::CostmapOptions costmap;
+  // keep_clear_m: the shipped robot's robot_radius_m + safety_margin_m (firmware_config/robot.yaml).
+  mapping::CostmapOptions costmap = {.keep_clear_m = 0.35};
   place_map::PlaceMapOptions place_map;
   // The place map and the beliefs are refreshed at most this often (robot time)...
   double place_map_period_s = 0.5;

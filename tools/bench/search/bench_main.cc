@@ -442,6 +442,8 @@ int Run(int argc, char** argv) {
   resources->found_tolerance_m = tolerance_m;
   resources->executive.reward_s = reward_s;
   resources->world_model.costmap.robot_radius_m = costmap_radius_m;
+  resources->world_model.costmap.keep_clear_m =
+      std::max(resources->world_model.costmap.keep_clear_m, costmap_radius_m);
   resources->world_model.place_map_period_s = place_map_period_s;
   // Only targets some reachable pose lets the camera see (the oracle's views).
   spec.placement_check = SeeablePlacementCheck(*resources);

@@ -131,6 +131,10 @@ absl::StatusOr<TrialResources> LoadTrialResources(const std::string& robot_confi
   if (!classifiers.ok()) return classifiers.status();
   res.classifiers = std::move(*classifiers);
   res.executive.reward_s = kBenchRewardS;
+  // Paths keep out of the band the robot's avoidance keeps clear where they can (costmap.h).
+  res.world_model.costmap.keep_clear_m =
+      std::min(res.robot.control.robot_radius_m + res.robot.control.safety_margin_m,
+               res.world_model.costmap.inflation_radius_m);
   // The oracle sees, stands, drives and confirms as the executive does; it plans
   // on the truth inflated by the robot's own radius.
   res.oracle.camera = res.executive.views.camera;
