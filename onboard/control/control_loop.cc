@@ -111,6 +111,11 @@ double ControlLoop::FreeArcLength(double curvature, int* blocker, double yaw_rad
   const double k = std::abs(curvature);
   const double cy = std::cos(yaw_rad), sy = std::sin(yaw_rad);
   for (int i = 0; i < point_count_; ++i) {
+    // The centre moves at least as far as the straight line to within `keep` of
+    // a point: one farther than free + keep cannot limit the arc.
+    const double d2 = points_[i].x * points_[i].x + points_[i].y * points_[i].y;
+    const double reach = free + keep;
+    if (d2 >= reach * reach) continue;
     // In the frame of the robot turned by yaw_rad.
     const double x = cy * points_[i].x + sy * points_[i].y, py = -sy * points_[i].x + cy * points_[i].y;
     const double y = left ? py : -py;  // mirror right turns onto left ones
