@@ -127,6 +127,33 @@ void BM_ControlStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ControlStep);
 
+// One cycle among furniture: a wall 2.5 m ahead and legs and pillars 0.6-1.6 m around the
+// robot, so that the obstacle avoidance's arcs end short of its horizon (the cost of
+// FreeArcLength per arc); the robot stands still at the scene's pose (the fake base does
+// not move). control_step_cluttered_us.
+void BM_ControlStepCluttered(benchmark::State& state) {
+  Rig rig;
+  rig.laser.SetScene({0.0, 0.0, 0.0}, 2.5,
+                     {{0.9, 0.45, 0.03}, {0.9, -0.45, 0.03}, {1.6, 0.4, 0.2}, {0.6, 0.9, 0.1}, {0.3, -0.8, 0.15},
+                      {-0.5, 0.7, 0.2}, {1.2, -1.0, 0.1}});
+  ControlConfig config;
+  ControlLoop loop(config, &rig.base, &rig.laser, &rig.health, &rig.commands, &rig.done, &rig.status);
+  rig.commands.TryPush(LongPath());
+  double t = 0;
+  StatusSample s;
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    t += 0.01;
+    rig.health.last_server_message_s.store(t, std::memory_order_relaxed);
+    loop.Step(t);
+    while (rig.status.TryPop(&s)) {
+    }
+  }
+  const double elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  state.counters["control_step_cluttered_us"] = elapsed_us / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ControlStepCluttered);
+
 // A laser whose scans arrive from a driver thread; each frame's stamp_s is
 // its arrival time (CLOCK_MONOTONIC). Remembers, for the base, when the scan
 // it handed out arrived and when it was read.
