@@ -106,24 +106,29 @@ void BM_LoopJitterUnderLoad(benchmark::State& state) {
 }
 BENCHMARK(BM_LoopJitterUnderLoad)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
-void BM_ControlStep(benchmark::State& state) {
-  Rig rig;
-  rig.laser.SetWallAhead(2.0);
+// Steps a loop on `rig` (a long path to follow) once per iteration; µs per step.
+double StepUs(benchmark::State& state, Rig* rig) {
   ControlConfig config;
-  ControlLoop loop(config, &rig.base, &rig.laser, &rig.health, &rig.commands, &rig.done, &rig.status);
-  rig.commands.TryPush(LongPath());
+  ControlLoop loop(config, &rig->base, &rig->laser, &rig->health, &rig->commands, &rig->done, &rig->status);
+  rig->commands.TryPush(LongPath());
   double t = 0;
   StatusSample s;
   const auto start = std::chrono::steady_clock::now();
   for (auto _ : state) {
     t += 0.01;
-    rig.health.last_server_message_s.store(t, std::memory_order_relaxed);
+    rig->health.last_server_message_s.store(t, std::memory_order_relaxed);
     loop.Step(t);
-    while (rig.status.TryPop(&s)) {
+    while (rig->status.TryPop(&s)) {
     }
   }
   const double elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  state.counters["control_step_us"] = elapsed_us / static_cast<double>(state.iterations());
+  return elapsed_us / static_cast<double>(state.iterations());
+}
+
+void BM_ControlStep(benchmark::State& state) {
+  Rig rig;
+  rig.laser.SetWallAhead(2.0);
+  state.counters["control_step_us"] = StepUs(state, &rig);
 }
 BENCHMARK(BM_ControlStep);
 
@@ -136,21 +141,7 @@ void BM_ControlStepCluttered(benchmark::State& state) {
   rig.laser.SetScene({0.0, 0.0, 0.0}, 2.5,
                      {{0.9, 0.45, 0.03}, {0.9, -0.45, 0.03}, {1.6, 0.4, 0.2}, {0.6, 0.9, 0.1}, {0.3, -0.8, 0.15},
                       {-0.5, 0.7, 0.2}, {1.2, -1.0, 0.1}});
-  ControlConfig config;
-  ControlLoop loop(config, &rig.base, &rig.laser, &rig.health, &rig.commands, &rig.done, &rig.status);
-  rig.commands.TryPush(LongPath());
-  double t = 0;
-  StatusSample s;
-  const auto start = std::chrono::steady_clock::now();
-  for (auto _ : state) {
-    t += 0.01;
-    rig.health.last_server_message_s.store(t, std::memory_order_relaxed);
-    loop.Step(t);
-    while (rig.status.TryPop(&s)) {
-    }
-  }
-  const double elapsed_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  state.counters["control_step_cluttered_us"] = elapsed_us / static_cast<double>(state.iterations());
+  state.counters["control_step_cluttered_us"] = StepUs(state, &rig);
 }
 BENCHMARK(BM_ControlStepCluttered);
 
