@@ -241,6 +241,8 @@ int Run(int argc, char** argv) {
   double reward_s = kBenchRewardS;
   double costmap_radius_m = offboard::mapping::CostmapOptions{}.robot_radius_m;
   double place_map_period_s = offboard::world_model::WorldModelOptions{}.place_map_period_s;
+  int64_t max_view_rounds = offboard::executive::ExecutiveOptions{}.max_view_rounds;
+  double keep_clear_m = -1;  // the robot config's robot_radius_m + safety_margin_m
   bool verbose = false, dry_run = false, plots = true;
   const GeneratedWorldsOptions generated_defaults;
   int64_t generated = 0, generated_seed = static_cast<int64_t>(generated_defaults.seed);
@@ -312,6 +314,12 @@ int Run(int argc, char** argv) {
   flags.AddDouble("reward-s", &reward_s, "the planner's R (paper eq. of §VII-B: c = sum cost + R (1 - prod p)), seconds");
   flags.AddDouble("costmap-radius-m", &costmap_radius_m,
                   "the server costmap's robot radius (lethal band around obstacles) for planned paths");
+  flags.AddDouble("costmap-keep-clear-m", &keep_clear_m,
+                  "the costmap's keep-clear band (costmap.h keep_clear_m): paths avoid passing nearer to obstacles "
+                  "than this where they can; default the robot config's robot_radius_m + safety_margin_m, 0 off");
+  flags.AddInt("max-view-rounds", &max_view_rounds,
+               "rounds of views per room in the informed search (executive.h max_view_rounds; 1: a room's views "
+               "are planned once)");
   flags.AddDouble("place-map-period-s", &place_map_period_s,
                   "how often (robot time) the server refreshes the place map and beliefs; the server's default");
   flags.AddBool("verbose", &verbose, "print every decision and action of every trial to stderr");
@@ -381,6 +389,10 @@ int Run(int argc, char** argv) {
   if (seed < 0) return Usage("--seed: must be >= 0");
   if (!(reward_s > 0) || !std::isfinite(reward_s)) return Usage("--reward-s: must be > 0");
   if (!(costmap_radius_m > 0) || costmap_radius_m > 2) return Usage("--costmap-radius-m: must be in (0, 2]");
+  if (max_view_rounds < 1 || max_view_rounds > 10) return Usage("--max-view-rounds: must be in 1..10");
+  if (keep_clear_m != -1 && !(keep_clear_m >= 0 && keep_clear_m <= 2)) {
+    return Usage("--costmap-keep-clear-m: must be in [0, 2]");
+  }
   if (!(place_map_period_s > 0) || place_map_period_s > 60) return Usage("--place-map-period-s: must be in (0, 60]");
 
   ExperimentSpec spec;
@@ -442,8 +454,15 @@ int Run(int argc, char** argv) {
   resources->found_tolerance_m = tolerance_m;
   resources->executive.reward_s = reward_s;
   resources->world_model.costmap.robot_radius_m = costmap_radius_m;
-  resources->world_model.costmap.keep_clear_m =
-      std::max(resources->world_model.costmap.keep_clear_m, costmap_radius_m);
+  if (keep_clear_m >= 0) resources->world_model.costmap.keep_clear_m = keep_clear_m;
+  if (resources->world_model.costmap.keep_clear_m > 0) {
+    resources->world_model.costmap.keep_clear_m =
+        std::max(resources->world_model.costmap.keep_clear_m, costmap_radius_m);
+  }
+  if (absl::Status s = offboard::mapping::ValidateCostmapOptions(resources->world_model.costmap); !s.ok()) {
+    return Usage("--costmap-radius-m, --costmap-keep-clear-m: " + std::string(s.message()));
+  }
+  resources->executive.max_view_rounds = static_cast<int>(max_view_rounds);
   resources->world_model.place_map_period_s = place_map_period_s;
   // Only targets some reachable pose lets the camera see (the oracle's views).
   spec.placement_check = SeeablePlacementCheck(*resources);
