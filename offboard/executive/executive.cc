@@ -358,8 +358,13 @@ bool SearchExecutive::Confirm() {
       }
     }
   }
-  if (poses.empty()) poses.push_back(aimed_from(robot));
-  poses.push_back(detected_from ? *detected_from : aimed_from(robot));
+  const bool from_here = poses.empty();
+  if (from_here) poses.push_back(aimed_from(robot));
+  if (detected_from) {
+    poses.push_back(*detected_from);
+  } else if (!from_here) {
+    poses.push_back(aimed_from(robot));
+  }
   const avs::v1::Detection* match = nullptr;
   std::vector<avs::v1::Detection> seen;
   absl::StatusOr<bool> r = absl::UnavailableError("no confirming view");
@@ -801,14 +806,12 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
   absl::StatusOr<RoomGeometry> geometry = env_->RoomGeometryOf(room_id);
   if (!geometry.ok()) return geometry.status();
   if (geometry->tree == nullptr) return absl::FailedPreconditionError(absl::StrCat("room ", room_id, ": no OctoMap"));
-  const double p = RoomTargetProbability(snap.place_map, room_id);
-  absl::StatusOr<views::TargetDistribution> dist =
-      views::SpreadObjectProbability(*geometry->tree, geometry->bounds, std::max(p, 1e-9));
-  if (!dist.ok()) return dist.status();
   if (snap.costmap == nullptr) return absl::InvalidArgumentError("CALCULATEVIEWS needs a snapshot with the costmap");
+  const double p = RoomTargetProbability(snap.place_map, room_id);
   // A later round plans for what the earlier rounds' views did not rule out.
+  absl::StatusOr<views::TargetDistribution> dist = RoomDistribution(room_id, *geometry, p);
+  if (!dist.ok()) return dist.status();
   const int round = ++view_rounds_[room_id];
-  ApplyMisses(room_id, *geometry->tree, &*dist);
   const mapping::Costmap* costmap = snap.costmap.get();
   const views::RoomBounds bounds = geometry->bounds;
   const double clearance = options_.view_clearance_m;
@@ -866,12 +869,18 @@ void SearchExecutive::ApplyMiss(int64_t room_id, const views::View& view) {
   env_->ReportSearchedFraction(room_id, search_.target_label(), update->beta);
 }
 
-void SearchExecutive::ApplyMisses(int64_t room_id, const octomap::OcTree& tree, views::TargetDistribution* dist) const {
+absl::StatusOr<views::TargetDistribution> SearchExecutive::RoomDistribution(int64_t room_id,
+                                                                          const RoomGeometry& geometry,
+                                                                          double p) const {
+  absl::StatusOr<views::TargetDistribution> dist =
+      views::SpreadObjectProbability(*geometry.tree, geometry.bounds, std::max(p, 1e-9));
+  if (!dist.ok()) return dist.status();
   auto it = missed_views_.find(room_id);
-  if (it == missed_views_.end()) return;
+  if (it == missed_views_.end()) return dist;
   for (const views::View& v : it->second) {
-    (void)views::ApplyMissedView(tree, v, options_.views.camera, options_.sensor, dist);
+    (void)views::ApplyMissedView(*geometry.tree, v, options_.views.camera, options_.sensor, &*dist);
   }
+  return dist;
 }
 
 bool SearchExecutive::ReopenIfMapGrew(int64_t room_id) {
@@ -880,10 +889,9 @@ bool SearchExecutive::ReopenIfMapGrew(int64_t room_id) {
   if (!geometry.ok() || geometry->tree == nullptr) return false;
   absl::StatusOr<WorldSnapshot> snap = env_->Snapshot(false);
   if (!snap.ok()) return false;
-  absl::StatusOr<views::TargetDistribution> dist = views::SpreadObjectProbability(
-      *geometry->tree, geometry->bounds, std::max(RoomTargetProbability(snap->place_map, room_id), 1e-9));
+  absl::StatusOr<views::TargetDistribution> dist =
+      RoomDistribution(room_id, *geometry, RoomTargetProbability(snap->place_map, room_id));
   if (!dist.ok()) return false;
-  ApplyMisses(room_id, *geometry->tree, &*dist);
   RoomRecord& rec = rooms_[room_id];
   const double beta_now = dist->searched_fraction();
   if (beta_now > rec.searched_fraction - options_.regrown_beta_drop) return false;

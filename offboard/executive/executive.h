@@ -273,8 +273,10 @@ class SearchExecutive {
   // every view in the greedy order). True if the target was found.
   absl::StatusOr<bool> SearchRoom(int64_t room_id, planner::SwitchingPlanner* planner);
   void ApplyMiss(int64_t room_id, const views::View& view);
-  // `dist` over room_id's map now, with the misses of its processed views applied.
-  void ApplyMisses(int64_t room_id, const octomap::OcTree& tree, views::TargetDistribution* dist) const;
+  // The target's distribution over the room's map `geometry` (p: the room's p(O)), with the
+  // misses of the views processed there so far applied.
+  absl::StatusOr<views::TargetDistribution> RoomDistribution(int64_t room_id, const RoomGeometry& geometry,
+                                                             double p) const;
   // The room's views all ended without the target: reopens it for a new CALCULATEVIEWS round
   // if its map grew (max_view_rounds, regrown_beta_drop). True if reopened.
   bool ReopenIfMapGrew(int64_t room_id);

@@ -584,6 +584,17 @@ TEST(ExecutiveTest, ARoomWhoseMapGrewWhileTheRobotLookedGetsANewRoundOfViews) {
     return std::count_if(notes.begin(), notes.end(),
                          [](const std::string& n) { return n.find("CALCULATEVIEWS room 1") != std::string::npos; });
   };
+  // Some view within the camera's 2 m of the side table's centre and facing it.
+  auto faces_side_table = [](const OpenFloor& env) {
+    for (const avs::v1::Command& c : ViewCommands(env)) {
+      const avs::v1::Pose2D& pose = c.process_view().pose();
+      if (std::hypot(pose.x() + 1.75, pose.y() + 1.75) < 2.0 &&
+          std::cos(std::atan2(-1.75 - pose.y(), -1.75 - pose.x()) - pose.yaw()) > 0.8) {
+        return true;
+      }
+    }
+    return false;
+  };
   const ExecutiveOptions options;
   {
     OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
@@ -592,6 +603,7 @@ TEST(ExecutiveTest, ARoomWhoseMapGrewWhileTheRobotLookedGetsANewRoundOfViews) {
     EXPECT_EQ(RunInformed(&env, options).state, avs::v1::SEARCH_STATE_EXHAUSTED);
     EXPECT_EQ(rounds(env.Notes()), 1);
     EXPECT_THAT(env.Notes(), testing::Not(Contains(HasSubstr("open to new views"))));
+    EXPECT_FALSE(faces_side_table(env)) << "the first round alone already faces where the side table appears";
   }
   OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
                 /*counter=*/true);
@@ -604,13 +616,7 @@ TEST(ExecutiveTest, ARoomWhoseMapGrewWhileTheRobotLookedGetsANewRoundOfViews) {
   EXPECT_GE(rounds(notes), 2);
   EXPECT_LE(rounds(notes), options.max_view_rounds);
   // The second round looks at the side table.
-  bool side_table = false;
-  for (const avs::v1::Command& c : ViewCommands(env)) {
-    const avs::v1::Pose2D& pose = c.process_view().pose();
-    side_table |= std::hypot(pose.x() + 1.75, pose.y() + 1.75) < 2.0 &&
-                  std::cos(std::atan2(-1.75 - pose.y(), -1.75 - pose.x()) - pose.yaw()) > 0.8;
-  }
-  EXPECT_TRUE(side_table) << "no view faced the side table";
+  EXPECT_TRUE(faces_side_table(env)) << "no view faced the side table";
 }
 
 // Off (confirm_detections false): the first detection is the find.

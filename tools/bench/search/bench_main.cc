@@ -454,8 +454,9 @@ int Run(int argc, char** argv) {
   resources->found_tolerance_m = tolerance_m;
   resources->executive.reward_s = reward_s;
   resources->world_model.costmap.robot_radius_m = costmap_radius_m;
-  if (keep_clear_m >= 0) resources->world_model.costmap.keep_clear_m = keep_clear_m;
-  if (resources->world_model.costmap.keep_clear_m > 0) {
+  if (keep_clear_m >= 0) {
+    resources->world_model.costmap.keep_clear_m = keep_clear_m;
+  } else {  // the robot config's band, never inside a larger --costmap-radius-m
     resources->world_model.costmap.keep_clear_m =
         std::max(resources->world_model.costmap.keep_clear_m, costmap_radius_m);
   }

@@ -141,6 +141,7 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
       {{"--costmap-keep-clear-m", "-0.5"}, "--costmap-keep-clear-m: must be in [0, 2]"},
       {{"--costmap-keep-clear-m", "0.9"}, "--costmap-keep-clear-m: costmap options: keep_clear_m"},
       {{"--costmap-radius-m", "0.8"}, "--costmap-radius-m, --costmap-keep-clear-m: costmap options: inflation_radius_m"},
+      {{"--costmap-radius-m", "0.3", "--costmap-keep-clear-m", "0.28"}, "costmap options: keep_clear_m"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = c.args;
