@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <queue>
 #include <utility>
 
 #include "absl/strings/str_format.h"
@@ -43,6 +42,56 @@ absl::StatusOr<Endpoint> Resolve(const Costmap& map, Vec2 p, double tolerance_m,
   return Endpoint{map.CellCenter(moved), map.Index(moved)};
 }
 
+// A 4-ary min-heap of (key, cell) ordered as std::pair is, by key and then by
+// cell index, so it pops in exactly the order a std::priority_queue of pairs
+// would (the searches below settle the same cells with the same parents): its
+// shallower tree takes fewer cache-missing levels per pop.
+class OpenList {
+ public:
+  struct Entry {
+    double key;
+    int32_t index;
+  };
+  bool empty() const { return heap_.empty(); }
+  const Entry& top() const { return heap_.front(); }
+  void push(double key, int32_t index) {
+    size_t i = heap_.size();
+    heap_.push_back({key, index});
+    const Entry e = heap_[i];
+    while (i > 0) {
+      const size_t up = (i - 1) / 4;
+      if (!Less(e, heap_[up])) break;
+      heap_[i] = heap_[up];
+      i = up;
+    }
+    heap_[i] = e;
+  }
+  void pop() {
+    const Entry last = heap_.back();
+    heap_.pop_back();
+    const size_t n = heap_.size();
+    if (n == 0) return;
+    size_t i = 0;
+    while (true) {
+      const size_t first = 4 * i + 1;
+      if (first >= n) break;
+      size_t best = first;
+      const size_t end = std::min(first + 4, n);
+      for (size_t c = first + 1; c < end; ++c) {
+        if (Less(heap_[c], heap_[best])) best = c;
+      }
+      if (!Less(heap_[best], last)) break;
+      heap_[i] = heap_[best];
+      i = best;
+    }
+    heap_[i] = last;
+  }
+
+ private:
+  static bool Less(const Entry& a, const Entry& b) { return a.key < b.key || (!(b.key < a.key) && a.index < b.index); }
+  std::vector<Entry> heap_;
+};
+
 // Best-first search over 8-connected cells from `start`: A* towards `goal` with
 // the octile heuristic, or Dijkstra over everything when goal < 0. Fills cost
 // (seconds) and parent; returns the number of cells settled.
@@ -53,47 +102,51 @@ int Search(const Costmap& map, int start, int goal, double inv_speed, double max
   cost->assign(n, kInf);
   parent->assign(n, -1);
   std::vector<uint8_t> closed(n, 0);
-  const std::vector<float>& factor = map.factors();
+  const float* factor = map.factors().data();
+  double* g = cost->data();
+  int32_t* from = parent->data();
   const double r = map.resolution_m();
   const int gx = goal >= 0 ? goal % w : 0, gy = goal >= 0 ? goal / w : 0;
-  auto heuristic = [&](int i) {
+  auto heuristic = [&](int x, int y) {
     if (goal < 0) return 0.0;
-    const int dx = std::abs(i % w - gx), dy = std::abs(i / w - gy);
+    const int dx = std::abs(x - gx), dy = std::abs(y - gy);
     return (std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy)) * r * inv_speed;
   };
-  using Entry = std::pair<double, int>;  // (cost + heuristic, index)
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  (*cost)[static_cast<size_t>(start)] = 0.0;
-  open.push({heuristic(start), start});
+  OpenList open;
+  g[start] = 0.0;
+  open.push(heuristic(start % w, start / w), start);
   int settled = 0;
   static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const int offset[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
   while (!open.empty()) {
-    const int i = open.top().second;
+    const int i = open.top().index;
     open.pop();
-    if (closed[static_cast<size_t>(i)]) continue;
-    closed[static_cast<size_t>(i)] = 1;
+    if (closed[i]) continue;
+    closed[i] = 1;
     ++settled;
     if (i == goal) break;
-    const int x = i % w, y = i / w;
-    const double gi = (*cost)[static_cast<size_t>(i)];
-    const double fi = factor[static_cast<size_t>(i)];
+    const int y = i / w, x = i - y * w;
+    const bool interior = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
+    const double gi = g[i];
+    const double fi = factor[i];
     for (int k = 0; k < 8; ++k) {
-      const int nx = x + kDx[k], ny = y + kDy[k];
-      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-      const int j = ny * w + nx;
-      const double fj = factor[static_cast<size_t>(j)];
-      if (!(fj < Costmap::kLethal) || closed[static_cast<size_t>(j)]) continue;
-      if (k >= 4 && (!(factor[static_cast<size_t>(y * w + nx)] < Costmap::kLethal) ||
-                     !(factor[static_cast<size_t>(ny * w + x)] < Costmap::kLethal))) {
+      if (!interior) {
+        const int nx = x + kDx[k], ny = y + kDy[k];
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      }
+      const int j = i + offset[k];
+      const double fj = factor[j];
+      if (!(fj < Costmap::kLethal) || closed[j]) continue;
+      if (k >= 4 && (!(factor[i + kDx[k]] < Costmap::kLethal) || !(factor[i + kDy[k] * w] < Costmap::kLethal))) {
         continue;  // no cutting corners past a lethal cell
       }
       const double step = (k >= 4 ? kSqrt2 : 1.0) * r * 0.5 * (fi + fj) * inv_speed;
       const double gj = gi + step;
-      if (gj < (*cost)[static_cast<size_t>(j)] && gj <= max_cost) {
-        (*cost)[static_cast<size_t>(j)] = gj;
-        (*parent)[static_cast<size_t>(j)] = i;
-        open.push({gj + heuristic(j), j});
+      if (gj < g[j] && gj <= max_cost) {
+        g[j] = gj;
+        from[j] = i;
+        open.push(gj + heuristic(x + kDx[k], y + kDy[k]), j);
       }
     }
   }
