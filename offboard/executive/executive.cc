@@ -817,8 +817,8 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
   const double clearance = options_.view_clearance_m;
   mapping::PlannerOptions po;
   po.max_speed_mps = options_.drive_speed_mps;
-  absl::StatusOr<mapping::TravelCostMap> reach =
-      mapping::TravelCostMap::Compute(*costmap, {snap.robot_x_m, snap.robot_y_m}, snap.robot_yaw_rad, po);
+  absl::StatusOr<mapping::ReachableCells> reach =
+      mapping::ReachableCells::Compute(*costmap, {snap.robot_x_m, snap.robot_y_m}, po);
   if (!reach.ok()) return reach.status();
   views::ReachableFn reachable = [&](double x, double y) {
     const mapping::CellIndex c = costmap->CellAt({x, y});

@@ -54,7 +54,7 @@ absl::Status ValidateFrontierOptions(const FrontierOptions& o) {
 }
 
 absl::StatusOr<std::vector<Frontier>> FindFrontiers(const OccupancyGrid& grid, const Costmap& costmap,
-                                                    const TravelCostMap* reach, const FrontierOptions& o) {
+                                                    const ReachableCells* reach, const FrontierOptions& o) {
   if (absl::Status s = ValidateFrontierOptions(o); !s.ok()) return s;
   if (costmap.grid_revision() != grid.revision() || !(costmap.bounds().min == grid.bounds().min) ||
       !(costmap.bounds().max == grid.bounds().max)) {
@@ -156,7 +156,6 @@ absl::StatusOr<std::vector<Frontier>> FindFrontiers(const OccupancyGrid& grid, c
       if (Norm(points[k] - f.centroid) < Norm(points[seed] - f.centroid)) seed = k;
     }
     f.approach_point = f.centroid;
-    f.approach_cost_s = std::numeric_limits<double>::infinity();
     using Entry = std::pair<double, int>;
     std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
     const int seed_index = costmap.Index(f.cells[seed]);
@@ -172,7 +171,6 @@ absl::StatusOr<std::vector<Frontier>> FindFrontiers(const OccupancyGrid& grid, c
       if (costmap.Traversable(c) && reachable) {
         f.has_approach = true;
         f.approach_point = costmap.CellCenter(c);
-        f.approach_cost_s = reach != nullptr ? reach->CostS(c) : 0.0;
         break;
       }
       for (int k = 0; k < 8; ++k) {

@@ -18,7 +18,7 @@
 // count, the width, and an approach point: the free, traversable cell nearest
 // (through free space, at most approach_max_distance_m) to the cluster cell
 // closest to the centroid — where a robot would stand to look past the
-// frontier — reachable from the robot when a TravelCostMap is given.
+// frontier — reachable from the robot when its ReachableCells are given.
 //
 // Pure; results sorted by decreasing size.
 #pragma once
@@ -52,12 +52,10 @@ struct Frontier {
   // within approach_max_distance_m; then approach_point is the centroid.
   bool has_approach = false;
   Vec2 approach_point;
-  // Travel cost to the approach point (TravelCostMap::CostS), +inf without one.
-  double approach_cost_s = 0.0;
 };
 
 // `costmap` must be built from `grid` (same revision); `reach` may be null.
 absl::StatusOr<std::vector<Frontier>> FindFrontiers(const OccupancyGrid& grid, const Costmap& costmap,
-                                                    const TravelCostMap* reach, const FrontierOptions& options);
+                                                    const ReachableCells* reach, const FrontierOptions& options);
 
 }  // namespace avs::offboard::mapping

@@ -38,7 +38,7 @@ TEST(FrontiersTest, FindsTheOpeningAndAPlaceToLookThroughIt) {
   // A 1 m opening (rows 10..29) and a 0.15 m crack (rows 34..36).
   OccupancyGrid g = RoomWithGaps({{10, 30}, {34, 37}});
   const Costmap map = *Costmap::Build(g, CostmapOptions{});
-  const TravelCostMap reach = *TravelCostMap::Compute(map, {0.5, 0.5}, std::nullopt, PlannerOptions{});
+  const ReachableCells reach = *ReachableCells::Compute(map, {0.5, 0.5}, PlannerOptions{});
   const std::vector<Frontier> frontiers = *FindFrontiers(g, map, &reach, FrontierOptions{});
   ASSERT_EQ(frontiers.size(), 1u);  // the crack is narrower than min_width_m
   const Frontier& f = frontiers[0];
@@ -52,8 +52,7 @@ TEST(FrontiersTest, FindsTheOpeningAndAPlaceToLookThroughIt) {
   EXPECT_EQ(g.State(g.CellAt(f.approach_point)), CellState::kFree);
   EXPECT_LE(f.approach_point.x, f.centroid.x + 1e-9);  // on the room's side of the opening
   EXPECT_LT(Norm(f.approach_point - f.centroid), 0.5);
-  EXPECT_NEAR(f.approach_cost_s, reach.CostS(f.approach_point), 1e-12);
-  EXPECT_GT(f.approach_cost_s, 0.0);
+  EXPECT_TRUE(reach.Reachable(f.approach_point));
 
   // Smaller min_width_m keeps the crack too.
   FrontierOptions o;
@@ -73,12 +72,12 @@ TEST(FrontiersTest, ReportsFrontiersTheRobotCannotReach) {
   small.robot_radius_m = 0.1;
   small.inflation_radius_m = 0.1;
   const Costmap cupboard_map = *Costmap::Build(g, small);
-  const TravelCostMap reach = *TravelCostMap::Compute(cupboard_map, {0.25, 0.25}, std::nullopt, PlannerOptions{});
+  const ReachableCells reach = *ReachableCells::Compute(cupboard_map, {0.25, 0.25}, PlannerOptions{});
   const std::vector<Frontier> frontiers = *FindFrontiers(g, cupboard_map, &reach, FrontierOptions{});
   ASSERT_EQ(frontiers.size(), 1u);
   EXPECT_FALSE(frontiers[0].has_approach);
-  EXPECT_EQ(frontiers[0].approach_cost_s, std::numeric_limits<double>::infinity());
-  // Without a travel cost map reachability is not asked.
+  EXPECT_EQ(Norm(frontiers[0].approach_point - frontiers[0].centroid), 0.0);  // the centroid, as documented
+  // Without the reachable cells reachability is not asked.
   EXPECT_TRUE((*FindFrontiers(g, map, nullptr, FrontierOptions{}))[0].has_approach);
   // A costmap from another grid revision is refused.
   ASSERT_TRUE(g.SetProbability({30, 30}, 0.97).ok());
@@ -146,7 +145,7 @@ TEST(FrontiersTest, OpenDoorsOffTheMappedCorridorAreFrontiers) {
     }
   }
   const Costmap map = *Costmap::Build(g, CostmapOptions{});
-  const TravelCostMap reach = *TravelCostMap::Compute(map, {1.0, 6.0}, 0.0, PlannerOptions{});
+  const ReachableCells reach = *ReachableCells::Compute(map, {1.0, 6.0}, PlannerOptions{});
   const std::vector<Frontier> frontiers = *FindFrontiers(g, map, &reach, FrontierOptions{});
   // Every room off the corridor has a reachable frontier into it.
   const int corridor = world.FindRoom("corridor");
@@ -161,7 +160,7 @@ TEST(FrontiersTest, OpenDoorsOffTheMappedCorridorAreFrontiers) {
   for (const Frontier& f : frontiers) {
     EXPECT_GE(f.width_m, FrontierOptions{}.min_width_m);
     if (f.has_approach) {
-      EXPECT_TRUE(std::isfinite(f.approach_cost_s));
+      EXPECT_TRUE(reach.Reachable(f.approach_point));
     }
   }
 }

@@ -1,7 +1,7 @@
 // Timings of the mapping core on the paper's floor (cas_floor): inserting a
 // scan into the grid, matching a scan (µs per scan), the whole mapper per scan,
-// building the costmap, A* across the floor and a Dijkstra cost map (ms), and
-// finding frontiers. Run from the repo root: build/bin/mapping_benchmark
+// building the costmap, A* across the floor, a Dijkstra cost map and the
+// reachable cells (ms), and finding frontiers. Run from the repo root: build/bin/mapping_benchmark
 #include <cmath>
 #include <random>
 #include <vector>
@@ -157,6 +157,19 @@ void BM_DijkstraCostMap(benchmark::State& state) {
   state.counters["cells_reached"] = reached;
 }
 BENCHMARK(BM_DijkstraCostMap)->Unit(benchmark::kMillisecond);
+
+// The same floor's reachable cells, as the world model computes them for its placeholders.
+void BM_ReachableCells(benchmark::State& state) {
+  const Costmap map = *Costmap::Build(FloorRaster(), CostmapOptions{});
+  int reached = 0;
+  for (auto _ : state) {
+    absl::StatusOr<ReachableCells> cells = ReachableCells::Compute(map, {1.0, 6.0}, PlannerOptions{});
+    reached = cells.ok() ? cells->reached_cells() : -1;
+    benchmark::DoNotOptimize(cells);
+  }
+  state.counters["cells_reached"] = reached;
+}
+BENCHMARK(BM_ReachableCells)->Unit(benchmark::kMillisecond);
 
 void BM_FindFrontiers(benchmark::State& state) {
   const Costmap map = *Costmap::Build(CorridorMap(), CostmapOptions{});

@@ -287,6 +287,40 @@ absl::StatusOr<TravelCostMap> TravelCostMap::Compute(const Costmap& map, Vec2 st
   return t;
 }
 
+absl::StatusOr<ReachableCells> ReachableCells::Compute(const Costmap& map, Vec2 start_map,
+                                                       const PlannerOptions& o) {
+  if (absl::Status s = ValidatePlannerOptions(o); !s.ok()) return s;
+  absl::StatusOr<Endpoint> start = Resolve(map, start_map, o.start_tolerance_m, "start");
+  if (!start.ok()) return start.status();
+  const int w = map.bounds().width(), h = map.bounds().height();
+  const float* factor = map.factors().data();
+  auto passable = [&](int j) { return factor[j] < Costmap::kLethal; };
+  ReachableCells out;
+  out.costmap_ = &map;
+  out.reached_.assign(static_cast<size_t>(w) * static_cast<size_t>(h), 0);
+  uint8_t* reached = out.reached_.data();
+  // The moves of Search: the same neighbours, the same corner rule.
+  static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  std::vector<int32_t> queue{start->index};
+  reached[start->index] = 1;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q];
+    const int y = i / w, x = i - y * w;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + kDx[k], ny = y + kDy[k];
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      const int j = ny * w + nx;
+      if (reached[j] || !passable(j)) continue;
+      if (k >= 4 && (!passable(y * w + nx) || !passable(ny * w + x))) continue;
+      reached[j] = 1;
+      queue.push_back(j);
+    }
+  }
+  out.reached_count_ = static_cast<int>(queue.size());
+  return out;
+}
+
 double TravelCostMap::CostS(CellIndex c) const {
   return costmap_->bounds().Contains(c) ? cost_s_[static_cast<size_t>(costmap_->Index(c))] : kInf;
 }

@@ -1,7 +1,8 @@
 // Global paths on the inflated costmap (costmap.h): A* from a start to one goal
 // (Hart, Nilsson & Raphael 1968) and Dijkstra from a start to every cell (the
 // "cost map from start" the planner reads costs to many targets from; Dijkstra
-// 1959), both over 8-connected cells without corner cutting.
+// 1959), both over 8-connected cells without corner cutting; and the cells a
+// start can reach at all (ReachableCells), by a flood over the same moves.
 //
 // Search cost: moving between neighbouring cells a and b costs
 // ℓ·(factor(a) + factor(b))/2 / max_speed_mps seconds, ℓ the distance between
@@ -91,6 +92,32 @@ class TravelCostMap {
   std::vector<double> cost_s_;
   std::vector<int32_t> parent_;
   int reached_ = 0;
+};
+
+// The cells a robot at the start can drive to: the traversable cells joined to the
+// start's cell by the moves the searches above make (8-connected, no corner cutting
+// past a lethal cell; the start resolved as theirs is). Exactly the cells
+// TravelCostMap::Compute reaches without a cost bound, found by a breadth-first
+// flood: no costs, no priority queue, a few times cheaper on a whole floor. For
+// callers that ask only whether a cell is reachable (frontiers, placeholders).
+class ReachableCells {
+ public:
+  // `costmap` must outlive the result.
+  static absl::StatusOr<ReachableCells> Compute(const Costmap& costmap, Vec2 start_map, const PlannerOptions& options);
+
+  bool Reachable(CellIndex c) const {
+    return costmap_->bounds().Contains(c) && reached_[static_cast<size_t>(costmap_->Index(c))] != 0;
+  }
+  bool Reachable(Vec2 p_map) const { return IsFinite(p_map) && Reachable(costmap_->CellAt(p_map)); }
+  int reached_cells() const { return reached_count_; }
+  const Costmap& costmap() const { return *costmap_; }
+
+ private:
+  ReachableCells() = default;
+
+  const Costmap* costmap_ = nullptr;
+  std::vector<uint8_t> reached_;
+  int reached_count_ = 0;
 };
 
 }  // namespace avs::offboard::mapping

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <string>
 
 #include "offboard/mapping/cell_traversal.h"
 #include "offboard/mapping/costmap.h"
@@ -310,6 +312,71 @@ TEST(TravelCostMapTest, AgreesWithAStarAndGivesPathsToManyGoals) {
   EXPECT_LT(near.reached_cells(), costs.reached_cells());
   EXPECT_EQ(near.CostS(At(75, 35)), std::numeric_limits<double>::infinity());
   EXPECT_NEAR(near.CostS(At(25, 10)), costs.CostS(At(25, 10)), 1e-9);
+}
+
+// ReachableCells answers what TravelCostMap::Reachable answers, cell for cell: on the
+// mapped paper floor, and on a scatter of single-cell obstacles with no inflation,
+// where free cells often touch only diagonally past an obstacle's corner (a move the
+// searches do not make).
+TEST(ReachableCellsTest, AreTheCellsTheTravelCostMapReaches) {
+  auto expect_same = [](const Costmap& map, Vec2 start, const std::string& what, bool some_out_of_reach) {
+    const PlannerOptions o;
+    const TravelCostMap costs = *TravelCostMap::Compute(map, start, std::nullopt, o);
+    const absl::StatusOr<ReachableCells> reach = ReachableCells::Compute(map, start, o);
+    ASSERT_TRUE(reach.ok()) << reach.status();
+    EXPECT_EQ(reach->reached_cells(), costs.reached_cells()) << what;
+    int traversable = 0, differ = 0;
+    const CellBox box = map.bounds();
+    for (int y = box.min.y; y < box.max.y; ++y) {
+      for (int x = box.min.x; x < box.max.x; ++x) {
+        traversable += map.Traversable({x, y}) ? 1 : 0;
+        differ += reach->Reachable(CellIndex{x, y}) != costs.Reachable({x, y}) ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(differ, 0) << what;
+    if (some_out_of_reach) {
+      EXPECT_LT(reach->reached_cells(), traversable) << what;
+    }
+    EXPECT_FALSE(reach->Reachable(CellIndex{box.max.x + 3, box.min.y}));
+  };
+  const OccupancyGrid floor = testing::RasterizeWorld(CasFloor(), GridOptions{});
+  expect_same(*Costmap::Build(floor, CostmapOptions{}), {1.0, 6.0}, "cas_floor", false);  // every door open
+
+  std::vector<CellIndex> scatter;
+  std::mt19937 rng(7);
+  std::bernoulli_distribution blocked(0.3);
+  for (int y = 0; y < 60; ++y) {
+    for (int x = 0; x < 60; ++x) {
+      if ((x > 2 || y > 2) && blocked(rng)) scatter.push_back({x, y});
+    }
+  }
+  CostmapOptions bare;
+  bare.robot_radius_m = 0.0;
+  bare.inflation_radius_m = 0.0;
+  const OccupancyGrid room = Room(60, 60, scatter);
+  const Costmap map = *Costmap::Build(room, bare);
+  int diagonal_only = 0;  // free cells whose only free neighbours across a corner are diagonal
+  for (int y = 1; y < 59; ++y) {
+    for (int x = 1; x < 59; ++x) {
+      for (int dx : {-1, 1}) {
+        for (int dy : {-1, 1}) {
+          diagonal_only += map.Traversable({x, y}) && map.Traversable({x + dx, y + dy}) &&
+                           !map.Traversable({x + dx, y}) && !map.Traversable({x, y + dy});
+        }
+      }
+    }
+  }
+  ASSERT_GT(diagonal_only, 50) << "the scatter must test the corner rule";
+  expect_same(map, At(1, 1), "scatter", true);
+
+  // The start as the searches resolve it.
+  EXPECT_EQ(ReachableCells::Compute(map, {100.0, 100.0}, PlannerOptions{}).status().code(),
+            absl::StatusCode::kOutOfRange);
+  EXPECT_EQ(ReachableCells::Compute(map, At(-1, 5), PlannerOptions{}).status().code(),
+            absl::StatusCode::kFailedPrecondition);  // inside the wall
+  PlannerOptions bad;
+  bad.max_speed_mps = 0;
+  EXPECT_EQ(ReachableCells::Compute(map, At(1, 1), bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(PathPlannerTest, CrossesCasFloorWithoutTouchingAnything) {

@@ -265,7 +265,7 @@ double PlaceMap::OpenSpace(const mapping::OccupancyGrid& grid, Vec2 from, Vec2 c
 }
 
 void PlaceMap::UpdatePlaceholders(const mapping::OccupancyGrid& grid, const mapping::Costmap& costmap,
-                                  const mapping::TravelCostMap* reach, PlaceMapChanges* changes) {
+                                  const mapping::ReachableCells* reach, PlaceMapChanges* changes) {
   absl::StatusOr<std::vector<mapping::Frontier>> frontiers =
       mapping::FindFrontiers(grid, costmap, reach, options_.frontiers);
   std::vector<Placeholder> next;
@@ -277,7 +277,6 @@ void PlaceMap::UpdatePlaceholders(const mapping::OccupancyGrid& grid, const mapp
       h.position = f.approach_point;
       h.frontier_centroid = f.centroid;
       h.frontier_width_m = f.width_m;
-      h.approach_cost_s = reach != nullptr ? f.approach_cost_s : std::numeric_limits<double>::infinity();
       // The place it hangs off: the nearest one.
       const Place* nearest = &places_.front();
       for (const Place& p : places_) {
@@ -344,7 +343,7 @@ absl::Status PlaceMap::AddDeadEnd(Vec2 frontier_centroid) {
 }
 
 absl::StatusOr<PlaceMapChanges> PlaceMap::Update(const Pose2& X_map_base, const mapping::OccupancyGrid& grid,
-                                                 const mapping::Costmap& costmap, const mapping::TravelCostMap* reach) {
+                                                 const mapping::Costmap& costmap, const mapping::ReachableCells* reach) {
   if (!Finite(X_map_base)) return absl::InvalidArgumentError("place map: non-finite robot pose");
   PlaceMapChanges changes;
   const Vec2 here = X_map_base.p;

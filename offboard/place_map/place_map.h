@@ -88,7 +88,6 @@ struct Placeholder {
   int64_t room_id = 0;
   double door_probability = 0;        // p(d)
   double open_space_probability = 0;  // p(h)
-  double approach_cost_s = 0;         // from the robot, +inf when not computed
 };
 
 struct Room {
@@ -147,11 +146,10 @@ class PlaceMap {
   const std::vector<Vec2>& dead_ends() const { return dead_ends_; }
 
   // After the grid changed: the robot's pose in the map frame, the grid and a
-  // costmap built from it, and optionally the robot's travel-cost map (for
-  // placeholder approach costs and reachability). InvalidArgument for a
-  // non-finite pose.
+  // costmap built from it, and optionally the cells the robot can reach (a
+  // placeholder stands on one). InvalidArgument for a non-finite pose.
   absl::StatusOr<PlaceMapChanges> Update(const Pose2& X_map_base, const mapping::OccupancyGrid& grid,
-                                         const mapping::Costmap& costmap, const mapping::TravelCostMap* reach);
+                                         const mapping::Costmap& costmap, const mapping::ReachableCells* reach);
 
   const std::vector<Place>& places() const { return places_; }
   const std::vector<PlacePath>& paths() const { return paths_; }
@@ -172,7 +170,7 @@ class PlaceMap {
   bool NearDeadEnd(Vec2 frontier_centroid) const;
   bool RegroupRooms();
   void UpdatePlaceholders(const mapping::OccupancyGrid& grid, const mapping::Costmap& costmap,
-                          const mapping::TravelCostMap* reach, PlaceMapChanges* changes);
+                          const mapping::ReachableCells* reach, PlaceMapChanges* changes);
   double OpenSpace(const mapping::OccupancyGrid& grid, Vec2 from, Vec2 centroid) const;
 
   PlaceMapOptions options_;

@@ -399,8 +399,8 @@ absl::Status WorldModel::Refresh(double stamp_s) {
                          mapping::Costmap::Build(mapper_.grid(), options_.costmap,
                                                  last_costmap_ ? &*last_costmap_ : nullptr));
     {
-      absl::StatusOr<mapping::TravelCostMap> reach =
-          mapping::TravelCostMap::Compute(costmap, robot->p, robot->yaw_rad, mapping::PlannerOptions{});
+      absl::StatusOr<mapping::ReachableCells> reach =
+          mapping::ReachableCells::Compute(costmap, robot->p, mapping::PlannerOptions{});
       AVS_RETURN_IF_ERROR(places_.Update(*robot, mapper_.grid(), costmap, reach.ok() ? &*reach : nullptr).status());
       RefreshRegions(&costmap);
     }
