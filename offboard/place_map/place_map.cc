@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "onboard/common/status_macros.h"
@@ -228,8 +230,46 @@ bool PlaceMap::RegroupRooms() {
   std::vector<Room> rooms;
   for (auto& [root, ids] : groups) {
     SortUnique(&ids);
-    rooms.push_back({ids.front(), ids});
+    rooms.push_back({0, ids});
   }
+  // Ids: the earlier room each group shares the most places with, greedily by the
+  // number shared (then the smaller earlier id, then the group's smallest place).
+  struct Share {
+    size_t shared;
+    int64_t earlier_id;
+    size_t group;
+  };
+  std::vector<Share> shares;
+  for (size_t g = 0; g < rooms.size(); ++g) {
+    for (const Room& earlier : rooms_) {
+      std::vector<int64_t> common;
+      std::set_intersection(rooms[g].place_ids.begin(), rooms[g].place_ids.end(), earlier.place_ids.begin(),
+                            earlier.place_ids.end(), std::back_inserter(common));
+      if (!common.empty()) shares.push_back({common.size(), earlier.id, g});
+    }
+  }
+  std::sort(shares.begin(), shares.end(), [](const Share& a, const Share& b) {
+    if (a.shared != b.shared) return a.shared > b.shared;
+    return a.earlier_id != b.earlier_id ? a.earlier_id < b.earlier_id : a.group < b.group;
+  });
+  std::set<int64_t> used;
+  for (const Share& s : shares) {
+    if (rooms[s.group].id != 0 || used.contains(s.earlier_id)) continue;
+    rooms[s.group].id = s.earlier_id;
+    used.insert(s.earlier_id);
+  }
+  for (Room& room : rooms) {
+    if (room.id != 0) continue;
+    for (int64_t id : room.place_ids) {
+      if (!used.contains(id)) {
+        room.id = id;
+        break;
+      }
+    }
+    if (room.id == 0) room.id = next_place_id_++;  // every place id taken: a number no place will have
+    used.insert(room.id);
+  }
+  std::sort(rooms.begin(), rooms.end(), [](const Room& a, const Room& b) { return a.id < b.id; });
   bool changed = rooms.size() != rooms_.size();
   for (size_t i = 0; !changed && i < rooms.size(); ++i) {
     changed = rooms[i].id != rooms_[i].id || rooms[i].place_ids != rooms_[i].place_ids;
@@ -448,7 +488,7 @@ namespace avs::offboard::place_map {
 
 absl::StatusOr<PlaceMap> PlaceMap::Restore(const PlaceMapOptions& options, std::vector<Place> places,
                                            std::vector<PlacePath> paths, std::vector<Door> doors,
-                                           std::vector<Vec2> dead_ends) {
+                                           std::vector<Vec2> dead_ends, const std::vector<Room>& rooms) {
   AVS_RETURN_IF_ERROR(ValidatePlaceMapOptions(options));
   auto bad = [](const char* list, size_t i, const std::string& what) {
     return absl::InvalidArgumentError(absl::StrCat("place map: ", list, "[", i, "]: ", what));
@@ -499,6 +539,18 @@ absl::StatusOr<PlaceMap> PlaceMap::Restore(const PlaceMapOptions& options, std::
   map.paths_ = std::move(paths);
   map.doors_ = std::move(doors);
   map.dead_ends_ = std::move(dead_ends);
+  std::vector<int64_t> room_ids;
+  for (size_t i = 0; i < rooms.size(); ++i) {
+    const int64_t id = rooms[i].id;
+    if (id <= 0) return bad("rooms", i, absl::StrCat("id must be > 0, got ", id));
+    if (std::find(room_ids.begin(), room_ids.end(), id) != room_ids.end()) {
+      return bad("rooms", i, absl::StrCat("duplicate id ", id));
+    }
+    room_ids.push_back(id);
+    map.next_place_id_ = std::max(map.next_place_id_, id + 1);  // a fresh room id is a number no place has
+  }
+  map.rooms_ = rooms;
+  for (Room& room : map.rooms_) SortUnique(&room.place_ids);
   map.RegroupRooms();
   return map;
 }

@@ -12,8 +12,12 @@
 //    Checked where the robot drives and where each placeholder looks.
 //  - Rooms: places grouped by doors — the connected components of the place
 //    graph once paths through a door (p(d) >= door_room_threshold) are cut.
-//    A room's id is the smallest id of its places, so ids are stable while
-//    rooms only grow.
+//    A room keeps its id when the grouping changes: each new group takes the id
+//    of the room it shares the most places with (each id once); a group that
+//    shares none takes its smallest place id not in use. So a room that loses a
+//    place to its neighbour (a door re-estimated beside the place at its
+//    doorway) is the same room, with what was learnt and searched in it; rooms
+//    that merge keep the id of the one with the most of their places.
 //  - Placeholders: one per frontier cluster (offboard/mapping/frontiers.h) with
 //    an approach point, hanging off the nearest place (and so its room), with
 //    p(d) — a door between the approach point and the frontier — and an
@@ -127,14 +131,15 @@ class PlaceMap {
   // its places, paths and doors as given; rooms regrouped from them by `options`
   // (Place::room_id and PlacePath::through_door are recomputed, ignored on input);
   // no placeholders until the next Update finds them on the grid's frontiers; new
-  // ids continue after the largest given. InvalidArgument naming the element
+  // ids continue after the largest given. `rooms`, if given (the saved map's),
+  // lend the regrouped rooms their ids as a regrouping does. InvalidArgument naming the element
   // ("paths[3]: ...") for non-positive or duplicate ids, non-finite values, a
   // path between unknown places or from a place to itself, two paths between the
   // same places, or a door with width <= 0, p(d) outside [0, 1] or no observation.
   // `dead_ends` as AddDeadEnd (InvalidArgument "dead_ends[i]: non-finite" otherwise).
   static absl::StatusOr<PlaceMap> Restore(const PlaceMapOptions& options, std::vector<Place> places,
                                           std::vector<PlacePath> paths, std::vector<Door> doors,
-                                          std::vector<Vec2> dead_ends = {});
+                                          std::vector<Vec2> dead_ends = {}, const std::vector<Room>& rooms = {});
 
   // A frontier the robot stood at and found leads nowhere (it stayed open after the
   // robot looked around there: a corner behind furniture, glass, a gap the laser

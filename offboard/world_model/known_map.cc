@@ -460,8 +460,12 @@ absl::StatusOr<place_map::PlaceMap> ParsePlacesFile(std::string_view text, const
     }
   });
   AVS_RETURN_IF_ERROR(r.Finish());
-  absl::StatusOr<place_map::PlaceMap> map =
-      place_map::PlaceMap::Restore(options, std::move(places), std::move(paths), std::move(doors), std::move(dead_ends));
+  // The listed rooms lend their ids to the regrouped ones (a room keeps its id
+  // through regroupings, so a saved id need not be its smallest place id).
+  std::vector<place_map::Room> rooms;
+  for (const auto& [id, room] : listed) rooms.push_back({id, room.place_ids});
+  absl::StatusOr<place_map::PlaceMap> map = place_map::PlaceMap::Restore(
+      options, std::move(places), std::move(paths), std::move(doors), std::move(dead_ends), rooms);
   if (!map.ok()) return absl::InvalidArgumentError(absl::StrCat(name, ": ", map.status().message()));
   if (!has_rooms) return map;
   // The listed rooms must be the grouping of the places by the doors.

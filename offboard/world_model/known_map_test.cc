@@ -716,6 +716,49 @@ TEST(PlaceMapRestoreTest, RefusesWhatUpdateCouldNotHaveBuilt) {
   EXPECT_TRUE(joined->placeholders().empty());
 }
 
+// A room keeps its id when the grouping changes (place_map.h). Four places in a row,
+// a door between the second and the third: the room {2, 3, 4} of before has lost
+// place 2, the one at its doorway, to room 1 — and is still room 2.
+TEST(PlaceMapRestoreTest, RoomsKeepTheirIdsThroughARegrouping) {
+  using place_map::Door;
+  using place_map::PlaceMap;
+  using place_map::Room;
+  const std::vector<place_map::Place> row = {{1, {0, 0}, 0}, {2, {1, 0}, 0}, {3, {2, 0}, 0}, {4, {3, 0}, 0}};
+  const std::vector<place_map::PlacePath> paths = {{1, 2, 1.0, false}, {2, 3, 1.0, false}, {3, 4, 1.0, false}};
+  const std::vector<Door> door_2_3 = {Door{1, {1.5, 0}, 0.9, 0.0, 0.9, 1}};
+  auto rooms = [](const PlaceMap& m) {
+    std::vector<std::pair<int64_t, std::vector<int64_t>>> out;
+    for (const Room& r : m.rooms()) out.push_back({r.id, r.place_ids});
+    return out;
+  };
+  using Rooms = std::vector<std::pair<int64_t, std::vector<int64_t>>>;
+  // Without earlier rooms: each room by its smallest place.
+  EXPECT_EQ(rooms(*PlaceMap::Restore({}, row, paths, door_2_3)), (Rooms{{1, {1, 2}}, {3, {3, 4}}}));
+  // Room 2 was {2, 3, 4}: what is left of it is room 2.
+  auto moved = PlaceMap::Restore({}, row, paths, door_2_3, {}, {{1, {1}}, {2, {2, 3, 4}}});
+  ASSERT_TRUE(moved.ok()) << moved.status();
+  EXPECT_EQ(rooms(*moved), (Rooms{{1, {1, 2}}, {2, {3, 4}}}));
+  EXPECT_EQ(moved->FindPlace(3)->room_id, 2);
+  EXPECT_EQ(moved->FindPlace(2)->room_id, 1);
+  // Rooms that merge keep the id of the one with the most of their places.
+  EXPECT_EQ(rooms(*PlaceMap::Restore({}, row, paths, {}, {}, {{1, {1}}, {2, {2}}, {7, {3, 4}}})),
+            (Rooms{{7, {1, 2, 3, 4}}}));
+  // A group that shares no place takes its smallest place id not in use, or, with
+  // none left, a number no place has (new places are numbered after it).
+  auto fresh = PlaceMap::Restore({}, {{1, {0, 0}, 0}, {2, {5, 0}, 0}}, {}, {}, {}, {{2, {1}}});
+  ASSERT_TRUE(fresh.ok()) << fresh.status();
+  EXPECT_EQ(rooms(*fresh), (Rooms{{2, {1}}, {3, {2}}}));
+  // Bad earlier rooms are named.
+  EXPECT_THAT(std::string(PlaceMap::Restore({}, row, paths, {}, {}, {{0, {1}}}).status().message()),
+              HasSubstr("rooms[0]: id must be > 0"));
+  EXPECT_THAT(std::string(PlaceMap::Restore({}, row, paths, {}, {}, {{2, {1}}, {2, {3}}}).status().message()),
+              HasSubstr("rooms[1]: duplicate id 2"));
+  // A saved map whose room ids came through a regrouping loads back with them.
+  auto parsed = ParsePlacesFile(PlacesFileText(*moved), "p.yaml", {}, nullptr);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  EXPECT_EQ(rooms(*parsed), rooms(*moved));
+}
+
 TEST(KnownMapParseTest, ManifestAndPlacesTextReadBackExactly) {
   KnownMapManifest m;
   m.saved_stamp_s = 1.7e9 + 0.123456789;

@@ -139,7 +139,7 @@ absl::StatusOr<WorldModel> WorldModel::CreateWithKnownMap(const WorldModelOption
   // Regrouped with these options, whatever the map was loaded with.
   absl::StatusOr<place_map::PlaceMap> places =
       map.places ? place_map::PlaceMap::Restore(options.place_map, map.places->places(), map.places->paths(),
-                                                map.places->doors(), map.places->dead_ends())
+                                                map.places->doors(), map.places->dead_ends(), map.places->rooms())
                  : place_map::PlaceMap::Create(options.place_map);
   if (!places.ok()) return places.status();
   std::optional<PlaceEvidenceTracker> evidence;
