@@ -92,6 +92,25 @@ class OpenList {
   std::vector<Entry> heap_;
 };
 
+// The moves both searches make (Search, ReachableCells::Compute): to the 8
+// neighbours, the 4 sides first, diagonally only where neither cell beside the
+// corner is lethal (no cutting corners).
+constexpr int kMoveDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kMoveDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+// The cell move k takes the robot to from cell (x, y), or -1 where it would
+// leave the map or enter or cut past a lethal cell.
+int MoveTo(const Costmap& map, int x, int y, int k) {
+  const int w = map.bounds().width(), h = map.bounds().height();
+  const int nx = x + kMoveDx[k], ny = y + kMoveDy[k];
+  if (nx < 0 || ny < 0 || nx >= w || ny >= h) return -1;
+  const std::vector<float>& factor = map.factors();
+  auto passable = [&](int j) { return factor[static_cast<size_t>(j)] < Costmap::kLethal; };
+  const int j = ny * w + nx;
+  if (!passable(j) || (k >= 4 && (!passable(y * w + nx) || !passable(ny * w + x)))) return -1;
+  return j;
+}
+
 // Best-first search over 8-connected cells from `start`: A* towards `goal` with
 // the octile heuristic, or Dijkstra over everything when goal < 0. Fills cost
 // (seconds) and parent; returns the number of cells settled.
@@ -116,9 +135,6 @@ int Search(const Costmap& map, int start, int goal, double inv_speed, double max
   g[start] = 0.0;
   open.push(heuristic(start % w, start / w), start);
   int settled = 0;
-  static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const int offset[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
   while (!open.empty()) {
     const int i = open.top().index;
     open.pop();
@@ -127,26 +143,18 @@ int Search(const Costmap& map, int start, int goal, double inv_speed, double max
     ++settled;
     if (i == goal) break;
     const int y = i / w, x = i - y * w;
-    const bool interior = x > 0 && y > 0 && x + 1 < w && y + 1 < h;
     const double gi = g[i];
     const double fi = factor[i];
     for (int k = 0; k < 8; ++k) {
-      if (!interior) {
-        const int nx = x + kDx[k], ny = y + kDy[k];
-        if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-      }
-      const int j = i + offset[k];
+      const int j = MoveTo(map, x, y, k);
+      if (j < 0 || closed[j]) continue;
       const double fj = factor[j];
-      if (!(fj < Costmap::kLethal) || closed[j]) continue;
-      if (k >= 4 && (!(factor[i + kDx[k]] < Costmap::kLethal) || !(factor[i + kDy[k] * w] < Costmap::kLethal))) {
-        continue;  // no cutting corners past a lethal cell
-      }
       const double step = (k >= 4 ? kSqrt2 : 1.0) * r * 0.5 * (fi + fj) * inv_speed;
       const double gj = gi + step;
       if (gj < g[j] && gj <= max_cost) {
         g[j] = gj;
         from[j] = i;
-        open.push(gj + heuristic(x + kDx[k], y + kDy[k]), j);
+        open.push(gj + heuristic(x + kMoveDx[k], y + kMoveDy[k]), j);
       }
     }
   }
@@ -293,26 +301,18 @@ absl::StatusOr<ReachableCells> ReachableCells::Compute(const Costmap& map, Vec2 
   absl::StatusOr<Endpoint> start = Resolve(map, start_map, o.start_tolerance_m, "start");
   if (!start.ok()) return start.status();
   const int w = map.bounds().width(), h = map.bounds().height();
-  const float* factor = map.factors().data();
-  auto passable = [&](int j) { return factor[j] < Costmap::kLethal; };
   ReachableCells out;
   out.costmap_ = &map;
   out.reached_.assign(static_cast<size_t>(w) * static_cast<size_t>(h), 0);
   uint8_t* reached = out.reached_.data();
-  // The moves of Search: the same neighbours, the same corner rule.
-  static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
-  static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   std::vector<int32_t> queue{start->index};
   reached[start->index] = 1;
   for (size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q];
     const int y = i / w, x = i - y * w;
     for (int k = 0; k < 8; ++k) {
-      const int nx = x + kDx[k], ny = y + kDy[k];
-      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-      const int j = ny * w + nx;
-      if (reached[j] || !passable(j)) continue;
-      if (k >= 4 && (!passable(y * w + nx) || !passable(ny * w + x))) continue;
+      const int j = MoveTo(map, x, y, k);
+      if (j < 0 || reached[j]) continue;
       reached[j] = 1;
       queue.push_back(j);
     }
