@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -239,14 +238,17 @@ bool PlaceMap::RegroupRooms() {
     int64_t earlier_id;
     size_t group;
   };
+  std::map<int64_t, int64_t> earlier_room;  // place id -> the room it was in
+  for (const Room& earlier : rooms_) {
+    for (int64_t id : earlier.place_ids) earlier_room[id] = earlier.id;
+  }
   std::vector<Share> shares;
   for (size_t g = 0; g < rooms.size(); ++g) {
-    for (const Room& earlier : rooms_) {
-      std::vector<int64_t> common;
-      std::set_intersection(rooms[g].place_ids.begin(), rooms[g].place_ids.end(), earlier.place_ids.begin(),
-                            earlier.place_ids.end(), std::back_inserter(common));
-      if (!common.empty()) shares.push_back({common.size(), earlier.id, g});
+    std::map<int64_t, size_t> shared;
+    for (int64_t id : rooms[g].place_ids) {
+      if (auto it = earlier_room.find(id); it != earlier_room.end()) ++shared[it->second];
     }
+    for (const auto& [earlier_id, n] : shared) shares.push_back({n, earlier_id, g});
   }
   std::sort(shares.begin(), shares.end(), [](const Share& a, const Share& b) {
     if (a.shared != b.shared) return a.shared > b.shared;
