@@ -873,7 +873,7 @@ absl::StatusOr<views::TargetDistribution> SearchExecutive::RoomDistribution(int6
                                                                           const RoomGeometry& geometry,
                                                                           double p) const {
   absl::StatusOr<views::TargetDistribution> dist =
-      views::SpreadObjectProbability(*geometry.tree, geometry.bounds, std::max(p, 1e-9));
+      views::SpreadObjectProbability(*geometry.tree, geometry.bounds, std::max(p, 1e-9), options_.distribution);
   if (!dist.ok()) return dist.status();
   auto it = missed_views_.find(room_id);
   if (it == missed_views_.end()) return dist;

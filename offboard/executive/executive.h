@@ -114,6 +114,10 @@ struct ExecutiveOptions {
   double reward_s = 20000.0;
   SearchWorldOptions world;
   views::ViewPlannerOptions views;
+  // How a room's p(O) is spread over its OctoMap (target_distribution.h): the weights of
+  // support surfaces, floor and other occupied cells, and the share unknown_mass_fraction of
+  // the mass on the room's cells the depth camera has not seen yet.
+  views::DistributionOptions distribution;
   views::SensorModel sensor;
   double drive_speed_mps = 0.4;
   double goal_tolerance_m = 0.3;

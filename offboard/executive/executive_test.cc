@@ -93,12 +93,15 @@ class OpenFloor : public SearchEnvironment {
   // Room 1 becomes a kitchen (the chain graph's belief, p = 1) with that furniture, 0.9 m
   // high, mapped in 3-D with free space around and above it; no placeholder is worth
   // exploring.
-  void MakeAKitchenWithACounter() {
+  // With `unmapped_corner`, the depth camera has not seen the room's corner
+  // [-2.5, -1.0] x [-2.5, -1.0] yet (its cells stay unknown; the laser mapped it free).
+  void MakeAKitchenWithACounter(bool unmapped_corner = false) {
     MakeRoom1("kitchen");
     map_.mutable_placeholders(0)->set_new_room_probability(0.0);
     auto tree = std::make_shared<octomap::OcTree>(0.1);
     for (double x = -2.45; x < 5.5; x += 0.1) {
       for (double y = -2.45; y < 2.5; y += 0.1) {
+        if (unmapped_corner && x < -1.0 && y < -1.0) continue;
         for (double z = 0.05; z < 2.0; z += 0.1) {
           const bool counter = DistanceToCounter(x, y, x, y) == 0.0 && z < 0.9;
           tree->updateNode(octomap::point3d(x, y, z), counter);
@@ -579,22 +582,25 @@ TEST(ExecutiveTest, AConfirmingViewTheRobotCannotGetToGivesWayToTheDetectingView
 // when the views were planned) is not searched to threshold: it gets a new round of
 // views, planned with the earlier views' misses applied; at most max_view_rounds rounds.
 // A room whose map did not change gets one.
+// Some view within the camera's 2 m of (x, y) and facing it.
+bool AViewFaces(const OpenFloor& env, double x, double y) {
+  for (const avs::v1::Command& c : ViewCommands(env)) {
+    const avs::v1::Pose2D& pose = c.process_view().pose();
+    if (std::hypot(pose.x() - x, pose.y() - y) < 2.0 &&
+        std::cos(std::atan2(y - pose.y(), x - pose.x()) - pose.yaw()) > 0.8) {
+      return true;
+    }
+  }
+  return false;
+}
+
 TEST(ExecutiveTest, ARoomWhoseMapGrewWhileTheRobotLookedGetsANewRoundOfViews) {
   auto rounds = [](const std::vector<std::string>& notes) {
     return std::count_if(notes.begin(), notes.end(),
                          [](const std::string& n) { return n.find("CALCULATEVIEWS room 1") != std::string::npos; });
   };
-  // Some view within the camera's 2 m of the side table's centre and facing it.
-  auto faces_side_table = [](const OpenFloor& env) {
-    for (const avs::v1::Command& c : ViewCommands(env)) {
-      const avs::v1::Pose2D& pose = c.process_view().pose();
-      if (std::hypot(pose.x() + 1.75, pose.y() + 1.75) < 2.0 &&
-          std::cos(std::atan2(-1.75 - pose.y(), -1.75 - pose.x()) - pose.yaw()) > 0.8) {
-        return true;
-      }
-    }
-    return false;
-  };
+  // The side table's centre.
+  auto faces_side_table = [](const OpenFloor& env) { return AViewFaces(env, -1.75, -1.75); };
   const ExecutiveOptions options;
   {
     OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
@@ -617,6 +623,21 @@ TEST(ExecutiveTest, ARoomWhoseMapGrewWhileTheRobotLookedGetsANewRoundOfViews) {
   EXPECT_LE(rounds(notes), options.max_view_rounds);
   // The second round looks at the side table.
   EXPECT_TRUE(faces_side_table(env)) << "no view faced the side table";
+}
+
+// With a share of the room's probability on the cells its 3-D map has not seen yet
+// (distribution.unknown_mass_fraction), some view looks into the unmapped corner; without
+// it the views look only where the map shows something to rest on (the counter).
+TEST(ExecutiveTest, WithUnknownMassAViewLooksIntoThePartOfTheRoomTheMapHasNotSeen) {
+  for (double share : {0.0, 0.3}) {
+    OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
+                  /*counter=*/true);
+    env.MakeAKitchenWithACounter(/*unmapped_corner=*/true);
+    ExecutiveOptions options;
+    options.distribution.unknown_mass_fraction = share;
+    EXPECT_EQ(RunInformed(&env, options).state, avs::v1::SEARCH_STATE_EXHAUSTED) << share;
+    EXPECT_EQ(AViewFaces(env, -1.75, -1.75), share > 0.0) << "unknown mass " << share;
+  }
 }
 
 // Off (confirm_detections false): the first detection is the find.

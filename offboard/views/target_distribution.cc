@@ -52,8 +52,9 @@ absl::Status ValidateDistributionOptions(const DistributionOptions& o) {
     return absl::InvalidArgumentError(
         absl::StrCat("distribution: unknown_mass_fraction must be in [0, 1), got ", o.unknown_mass_fraction));
   }
-  if (!std::isfinite(o.unknown_max_height_m)) {
-    return absl::InvalidArgumentError("distribution: unknown_max_height_m is not finite");
+  if (!std::isfinite(o.unknown_min_height_m) || !std::isfinite(o.unknown_max_height_m) ||
+      o.unknown_max_height_m <= o.unknown_min_height_m) {
+    return absl::InvalidArgumentError("distribution: need finite unknown_min_height_m < unknown_max_height_m");
   }
   return absl::OkStatus();
 }
@@ -182,7 +183,9 @@ absl::StatusOr<TargetDistribution> SpreadObjectProbability(const octomap::OcTree
   if (options.unknown_mass_fraction > 0.0) {
     const double z_top = std::min(bounds.z_max_m, options.unknown_max_height_m);
     for (int kz = box.min[2]; kz <= box.max[2]; ++kz) {
-      if (tree.keyToCoord(static_cast<octomap::key_type>(kz)) > z_top) break;
+      const double z = tree.keyToCoord(static_cast<octomap::key_type>(kz));
+      if (z > z_top) break;
+      if (z < options.unknown_min_height_m) continue;
       for (int ky = box.min[1]; ky <= box.max[1]; ++ky) {
         for (int kx = box.min[0]; kx <= box.max[0]; ++kx) {
           const octomap::OcTreeKey key(static_cast<octomap::key_type>(kx), static_cast<octomap::key_type>(ky),

@@ -13,9 +13,10 @@
 // The weights are relative, per cell. With the defaults (1, 0.01, 0.002) a typical office room
 // puts most of its mass on furniture tops, some on the floor and a little on walls; setting all
 // three to 1 gives the paper's uniform spread. Optionally a fixed share unknown_mass_fraction of
-// the mass is spread uniformly over the unknown cells (never observed) in the bounds up to
-// unknown_max_height_m, for the part of the room the map has not seen; if there are no unknown
-// cells that share goes to the occupied cells.
+// the mass is spread uniformly over the unknown cells (never observed) in the bounds with
+// centres from unknown_min_height_m (the floor: nothing rests below it, and no camera sees
+// there) up to unknown_max_height_m, for the part of the room the map has not seen; if there
+// are no unknown cells that share goes to the occupied cells.
 //
 // Where an object is looked for: for kSupport and kFloor cells, the object rests on the surface,
 // so its visibility is judged at the centre of the free cell above (`aim`); for the others at the
@@ -56,6 +57,7 @@ struct DistributionOptions {
   double support_min_height_m = 0.25;  // top faces lower than this are "floor"
   double support_max_height_m = 2.0;   // top faces higher than this are "other"
   double unknown_mass_fraction = 0.0;  // [0, 1)
+  double unknown_min_height_m = 0.0;
   double unknown_max_height_m = 2.0;
 };
 

@@ -1,5 +1,6 @@
 #include "offboard/views/target_distribution.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -65,8 +66,27 @@ TEST(TargetDistributionTest, UnknownSpaceGetsItsConfiguredShare) {
     if (c.kind != TargetKind::kUnknown) continue;
     EXPECT_TRUE(room.room.bounds.ContainsXY(c.aim_m.x(), c.aim_m.y()));
     EXPECT_LE(c.aim_m.z(), o.unknown_max_height_m);
+    EXPECT_GE(c.aim_m.z(), o.unknown_min_height_m);
     EXPECT_EQ(room.tree->search(c.key), nullptr);
   }
+  // Below the floor: none, however low the bounds reach.
+  RoomBounds deep = room.room.bounds;
+  deep.z_min_m = -0.5;
+  auto below = SpreadObjectProbability(*room.tree, deep, 0.5, o);
+  ASSERT_TRUE(below.ok()) << below.status();
+  for (const TargetCell& c : below->cells()) {
+    if (c.kind == TargetKind::kUnknown) {
+      EXPECT_GE(c.aim_m.z(), 0.0);
+    }
+  }
+  o.unknown_min_height_m = -0.5;
+  auto with_below = SpreadObjectProbability(*room.tree, deep, 0.5, o);
+  ASSERT_TRUE(with_below.ok()) << with_below.status();
+  EXPECT_TRUE(std::any_of(with_below->cells().begin(), with_below->cells().end(),
+                          [](const TargetCell& c) { return c.kind == TargetKind::kUnknown && c.aim_m.z() < 0.0; }))
+      << "the check above could not fail";
+  o.unknown_min_height_m = 2.5;
+  EXPECT_EQ(SpreadObjectProbability(*room.tree, deep, 0.5, o).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(TargetDistributionTest, SetRoomProbabilityRescalesWithoutChangingTheShape) {

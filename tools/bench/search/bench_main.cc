@@ -242,6 +242,7 @@ int Run(int argc, char** argv) {
   double costmap_radius_m = offboard::mapping::CostmapOptions{}.robot_radius_m;
   double place_map_period_s = offboard::world_model::WorldModelOptions{}.place_map_period_s;
   int64_t max_view_rounds = offboard::executive::ExecutiveOptions{}.max_view_rounds;
+  double unknown_mass_fraction = offboard::executive::ExecutiveOptions{}.distribution.unknown_mass_fraction;
   double keep_clear_m = -1;  // the robot config's robot_radius_m + safety_margin_m
   bool verbose = false, dry_run = false, plots = true;
   const GeneratedWorldsOptions generated_defaults;
@@ -320,6 +321,9 @@ int Run(int argc, char** argv) {
   flags.AddInt("max-view-rounds", &max_view_rounds,
                "rounds of views per room in the informed search (executive.h max_view_rounds; 1: a room's views "
                "are planned once)");
+  flags.AddDouble("unknown-mass-fraction", &unknown_mass_fraction,
+                  "share of a room's object probability on the cells of its OctoMap not seen yet, [0, 1) "
+                  "(target_distribution.h unknown_mass_fraction): views look into what the map has not shown");
   flags.AddDouble("place-map-period-s", &place_map_period_s,
                   "how often (robot time) the server refreshes the place map and beliefs; the server's default");
   flags.AddBool("verbose", &verbose, "print every decision and action of every trial to stderr");
@@ -390,6 +394,9 @@ int Run(int argc, char** argv) {
   if (!(reward_s > 0) || !std::isfinite(reward_s)) return Usage("--reward-s: must be > 0");
   if (!(costmap_radius_m > 0) || costmap_radius_m > 2) return Usage("--costmap-radius-m: must be in (0, 2]");
   if (max_view_rounds < 1 || max_view_rounds > 10) return Usage("--max-view-rounds: must be in 1..10");
+  if (!(unknown_mass_fraction >= 0 && unknown_mass_fraction < 1)) {
+    return Usage("--unknown-mass-fraction: must be in [0, 1)");
+  }
   if (keep_clear_m != -1 && !(keep_clear_m >= 0 && keep_clear_m <= 2)) {
     return Usage("--costmap-keep-clear-m: must be in [0, 2]");
   }
@@ -464,6 +471,7 @@ int Run(int argc, char** argv) {
     return Usage("--costmap-radius-m, --costmap-keep-clear-m: " + std::string(s.message()));
   }
   resources->executive.max_view_rounds = static_cast<int>(max_view_rounds);
+  resources->executive.distribution.unknown_mass_fraction = unknown_mass_fraction;
   resources->world_model.place_map_period_s = place_map_period_s;
   // Only targets some reachable pose lets the camera see (the oracle's views).
   spec.placement_check = SeeablePlacementCheck(*resources);

@@ -138,6 +138,8 @@ TEST(BenchMainTest, BadFlagsNameTheFlagAndExit2) {
       {{"--generated-rooms", "8..12"}, "--generated-rooms: only with generated worlds"},
       {{"--preset", "generalisation", "--generated", "0"}, "need at least one entry each"},
       {{"--max-view-rounds", "0"}, "--max-view-rounds: must be in 1..10"},
+      {{"--unknown-mass-fraction", "1"}, "--unknown-mass-fraction: must be in [0, 1)"},
+      {{"--unknown-mass-fraction", "-0.1"}, "--unknown-mass-fraction: must be in [0, 1)"},
       {{"--costmap-keep-clear-m", "-0.5"}, "--costmap-keep-clear-m: must be in [0, 2]"},
       {{"--costmap-keep-clear-m", "0.9"}, "--costmap-keep-clear-m: costmap options: keep_clear_m"},
       {{"--costmap-radius-m", "0.8"}, "--costmap-radius-m, --costmap-keep-clear-m: costmap options: inflation_radius_m"},
