@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "offboard/service/robot_link_service.h"
@@ -18,6 +19,7 @@ class SearchRunner::Environment final : public executive::SearchEnvironment {
   absl::StatusOr<executive::WorldSnapshot> Snapshot(bool with_costmap) override {
     executive::WorldSnapshot snap;
     std::optional<mapping::OccupancyGrid> grid;
+    std::vector<mapping::CellIndex> obstacles;
     absl::Status s = runner_->models_(search_.robot_id(), [&](world_model::WorldModel& model) -> absl::Status {
       std::optional<mapping::Pose2> pose = model.mapper().LatestX_map_base();
       if (!pose) return absl::FailedPreconditionError("no odometry from the robot yet");
@@ -32,12 +34,15 @@ class SearchRunner::Environment final : public executive::SearchEnvironment {
       snap.map_to_odom.mutable_pose()->set_y(X.p.y);
       snap.map_to_odom.mutable_pose()->set_yaw(X.yaw_rad);
       // Copied under the lock, inflated outside it: the robot's telemetry waits on this lock.
-      if (with_costmap) grid = model.mapper().grid();
+      if (with_costmap) {
+        grid = model.mapper().grid();
+        obstacles = model.ObstacleCells();  // what the depth camera saw above and below the laser
+      }
       return absl::OkStatus();
     });
     if (!s.ok()) return s;
     if (grid) {
-      absl::StatusOr<mapping::Costmap> costmap = mapping::Costmap::Build(*grid, runner_->options_.costmap);
+      absl::StatusOr<mapping::Costmap> costmap = mapping::Costmap::Build(*grid, runner_->options_.costmap, nullptr, obstacles);
       if (!costmap.ok()) return costmap.status();
       snap.costmap = std::make_shared<const mapping::Costmap>(std::move(*costmap));
     }

@@ -41,7 +41,7 @@ bool SameOptions(const CostmapOptions& a, const CostmapOptions& b) {
 }  // namespace
 
 absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapOptions& options,
-                                       const Costmap* previous) {
+                                       const Costmap* previous, std::span<const CellIndex> extra_obstacles) {
   if (absl::Status s = ValidateCostmapOptions(options); !s.ok()) return s;
   Costmap map;
   map.options_ = options;
@@ -52,10 +52,15 @@ absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapO
   map.states_ = grid.StateArray();
   const int w = map.bounds_.width(), h = map.bounds_.height();
   const size_t n = map.states_.size();
+  for (const CellIndex& c : extra_obstacles) {
+    if (map.bounds_.Contains(c)) map.extra_.push_back(map.Index(c));
+  }
+  std::sort(map.extra_.begin(), map.extra_.end());
+  map.extra_.erase(std::unique(map.extra_.begin(), map.extra_.end()), map.extra_.end());
   if (previous != nullptr && SameOptions(previous->options_, options) && previous->bounds_.min == map.bounds_.min &&
       previous->bounds_.max == map.bounds_.max && previous->resolution_m_ == map.resolution_m_ &&
       previous->lattice_origin_.x == map.lattice_origin_.x && previous->lattice_origin_.y == map.lattice_origin_.y &&
-      previous->states_ == map.states_) {
+      previous->states_ == map.states_ && previous->extra_ == map.extra_) {
     map.clearance_m_ = previous->clearance_m_;
     map.factor_ = previous->factor_;
     return map;
@@ -63,6 +68,7 @@ absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapO
 
   std::vector<uint8_t> occupied(n);
   for (size_t i = 0; i < n; ++i) occupied[i] = map.states_[i] == CellState::kOccupied;
+  for (int i : map.extra_) occupied[static_cast<size_t>(i)] = 1;
   const double r = map.resolution_m_;
   const double cap_cells = options.inflation_radius_m / r + 1.0;
   std::vector<float> squared;
@@ -75,7 +81,7 @@ absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapO
     const double d = std::sqrt(static_cast<double>(squared[i])) * r;
     map.clearance_m_[i] = static_cast<float>(d);
     const CellState s = map.states_[i];
-    if (s == CellState::kOccupied || d < options.robot_radius_m ||
+    if (s == CellState::kOccupied || occupied[i] || d < options.robot_radius_m ||
         (s == CellState::kUnknown && !options.unknown_traversable)) {
       map.factor_[i] = kLethal;
       continue;

@@ -20,6 +20,11 @@
 // untraversable or traversable with an extra penalty (unknown_traversable,
 // unknown_penalty). Cells outside the grid are untraversable.
 //
+// Obstacles the grid does not hold (table tops and chair seats above the laser's
+// plane, seen by the depth camera: world_model.h overhead obstacles) may be given
+// as extra cells: they are inflated as occupied cells are, and lethal, while
+// states() stays the grid's.
+//
 // The penalty is a slowdown: crossing a cell of length ℓ costs ℓ·(1 + penalty)
 // seconds at max speed (path_planner.h). A snapshot: rebuild it when the grid's
 // revision() changes. Immutable once built; thread-safe to share.
@@ -27,6 +32,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -61,8 +67,12 @@ class Costmap {
   // states, so the result is the same (grid_revision() is the grid's now).
   // A grid whose log-odds changed without any cell changing state, as while
   // the robot stands still, needs no new distance transform.
+  // `extra_obstacles`: cells of the grid's lattice that are obstacles too (those
+  // outside the grid's stored cells are left out; repeats are fine). `previous`
+  // is reused only if it had the same ones.
   static absl::StatusOr<Costmap> Build(const OccupancyGrid& grid, const CostmapOptions& options,
-                                       const Costmap* previous = nullptr);
+                                       const Costmap* previous = nullptr,
+                                       std::span<const CellIndex> extra_obstacles = {});
 
   const CostmapOptions& options() const { return options_; }
   const CellBox& bounds() const { return bounds_; }
@@ -79,7 +89,7 @@ class Costmap {
   // Time factor of crossing the cell: 1 + penalty, or kLethal.
   float Factor(CellIndex c) const { return bounds_.Contains(c) ? factor_[static_cast<size_t>(Index(c))] : kLethal; }
   bool Traversable(CellIndex c) const { return Factor(c) < kLethal; }
-  // Distance to the nearest occupied cell centre in metres, capped at
+  // Distance to the nearest occupied cell centre (the extra obstacles' too) in metres, capped at
   // inflation_radius_m plus one cell; 0 outside the grid.
   double ClearanceM(CellIndex c) const;
   CellState State(CellIndex c) const {
@@ -87,6 +97,8 @@ class Costmap {
   }
   const std::vector<float>& factors() const { return factor_; }
   const std::vector<CellState>& states() const { return states_; }
+  // The extra obstacles inside the bounds, as indices (Index()), ascending, once each.
+  const std::vector<int>& extra_obstacles() const { return extra_; }
 
   // The traversable cell whose centre is nearest to p_map within
   // max_distance_m (p's own cell if it is traversable); false if there is none.
@@ -103,6 +115,7 @@ class Costmap {
   std::vector<float> factor_;
   std::vector<float> clearance_m_;
   std::vector<CellState> states_;
+  std::vector<int> extra_;
 };
 
 }  // namespace avs::offboard::mapping

@@ -130,6 +130,35 @@ TEST(CostmapTest, ReusingThePreviousCostmapGivesTheCostmapBuiltFromScratch) {
   ExpectSameCostmap(*Costmap::Build(g, CostmapOptions{}, &changed), *Costmap::Build(g, CostmapOptions{}));
 }
 
+// Extra obstacles (a table top the laser does not see) are inflated as walls are and
+// lethal, while the states stay the grid's; a previous costmap with other extras is not
+// reused; extras outside the grid are left out.
+TEST(CostmapTest, ExtraObstaclesAreInflatedLikeOccupiedCellsButLeaveTheStates) {
+  const OccupancyGrid g = Room(60, 40);
+  const OccupancyGrid walled = Room(60, 40, {{30, 20}, {31, 20}});
+  const std::vector<CellIndex> table = {{30, 20}, {31, 20}, {31, 20}, {500, 500}};
+  const Costmap plain = *Costmap::Build(g, CostmapOptions{});
+  const Costmap with = *Costmap::Build(g, CostmapOptions{}, nullptr, table);
+  EXPECT_EQ(with.states(), plain.states());
+  EXPECT_EQ(with.State({30, 20}), CellState::kFree);
+  EXPECT_EQ(with.extra_obstacles(), (std::vector<int>{with.Index({30, 20}), with.Index({31, 20})}));
+  EXPECT_TRUE(plain.Traversable({30, 20}));
+  EXPECT_FALSE(with.Traversable({30, 20}));
+  EXPECT_FALSE(with.Traversable({30, 24}));  // 0.2 m from it
+  EXPECT_TRUE(with.Traversable({30, 26}));   // 0.3 m
+  // The same factors and clearances as with those cells occupied in the grid.
+  const Costmap occupied = *Costmap::Build(walled, CostmapOptions{});
+  EXPECT_EQ(with.factors(), occupied.factors());
+  for (int y = 0; y < 40; ++y) {
+    for (int x = 0; x < 60; ++x) ASSERT_EQ(with.ClearanceM({x, y}), occupied.ClearanceM({x, y})) << x << "," << y;
+  }
+  // Reuse: only with the same extras.
+  ExpectSameCostmap(*Costmap::Build(g, CostmapOptions{}, &plain, table), with);
+  EXPECT_EQ(Costmap::Build(g, CostmapOptions{}, &plain, table)->extra_obstacles(), with.extra_obstacles());
+  ExpectSameCostmap(*Costmap::Build(g, CostmapOptions{}, &with), plain);
+  EXPECT_TRUE(Costmap::Build(g, CostmapOptions{}, &with)->Traversable({30, 20}));
+}
+
 TEST(PathPlannerTest, StraightLineInOpenSpaceCostsLengthOverSpeed) {
   const OccupancyGrid g = Room(80, 40);
   const Costmap map = *Costmap::Build(g, CostmapOptions{});

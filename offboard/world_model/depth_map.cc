@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 #include "absl/strings/str_cat.h"
 #include "onboard/common/status_macros.h"
@@ -150,6 +151,27 @@ absl::StatusOr<DepthFrameOutcome> DepthMap::Add(const avs::v1::DepthPoints& fram
   if (tree_ == nullptr) tree_ = NewTree();
   const double max_range = std::min<double>(frame.range_max(), options_.octree.max_range_m);
   AVS_ASSIGN_OR_RETURN(views::InsertStats inserted, views::InsertDepthScan(scan, max_range, tree_.get()));
+  // Where this frame may have changed the map (TrackedObstacleCells): its beams, clipped at
+  // max_range, and a cell around them.
+  {
+    const octomap::point3d& o = scan.sensor_origin_m;
+    double x0 = o.x(), y0 = o.y(), x1 = o.x(), y1 = o.y();
+    for (const octomap::point3d& p : scan.points_m) {
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) continue;
+      const octomap::point3d d = p - o;
+      const double n = d.norm();
+      const double k = n > max_range ? max_range / n : 1.0;
+      const double x = o.x() + k * d.x(), y = o.y() + k * d.y();
+      x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+    }
+    const double m = 2 * tree_->getResolution();
+    mapping::Vec2 lo{x0 - m, y0 - m}, hi{x1 + m, y1 + m};
+    if (changed_box_) {
+      lo = {std::min(lo.x, changed_box_->first.x), std::min(lo.y, changed_box_->first.y)};
+      hi = {std::max(hi.x, changed_box_->second.x), std::max(hi.y, changed_box_->second.y)};
+    }
+    changed_box_ = std::make_pair(lo, hi);
+  }
   ++stats_.frames_integrated;
   stats_.points_inserted += static_cast<uint64_t>(inserted.points_inserted);
   stats_.points_skipped_non_finite += static_cast<uint64_t>(inserted.points_skipped_non_finite);
@@ -157,6 +179,123 @@ absl::StatusOr<DepthFrameOutcome> DepthMap::Add(const avs::v1::DepthPoints& fram
   last_integrated_s_ = stamp_s;
   ++revision_;
   return DepthFrameOutcome::kIntegrated;
+}
+
+std::vector<DepthMap::Column> DepthMap::ObstacleColumns(octomap::OcTreeKey lo, octomap::OcTreeKey hi,
+                                                        double z_min_m, double z_max_m) const {
+  std::vector<Column> out;
+  if (tree_ == nullptr || tree_->size() == 0 || !(z_min_m <= z_max_m)) return out;
+  octomap::OcTreeKey zlo, zhi;
+  if (!tree_->coordToKeyChecked(0.0, 0.0, z_min_m, zlo) || !tree_->coordToKeyChecked(0.0, 0.0, z_max_m, zhi)) {
+    return out;
+  }
+  // Only cells whose centres lie in [z_min_m, z_max_m].
+  if (tree_->keyToCoord(zlo[2]) < z_min_m) ++zlo[2];
+  if (tree_->keyToCoord(zhi[2]) > z_max_m) --zhi[2];
+  if (zlo[2] > zhi[2] || lo[0] > hi[0] || lo[1] > hi[1]) return out;
+  lo[2] = zlo[2];
+  hi[2] = zhi[2];
+  const unsigned depth = tree_->getTreeDepth();
+  for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    // A pruned leaf covers span^3 finest cells from its index key; clip them to the box.
+    const octomap::OcTreeKey base = it.getDepth() == depth ? it.getKey() : it.getIndexKey();
+    const int span = 1 << (depth - it.getDepth());
+    for (int ky = std::max<int>(base[1], lo[1]); ky <= std::min<int>(base[1] + span - 1, hi[1]); ++ky) {
+      for (int kx = std::max<int>(base[0], lo[0]); kx <= std::min<int>(base[0] + span - 1, hi[0]); ++kx) {
+        out.push_back({ky, kx});
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<mapping::CellIndex> DepthMap::ColumnCells(const mapping::OccupancyGrid& grid,
+                                                      const std::vector<Column>& columns) const {
+  std::vector<mapping::CellIndex> out;
+  if (tree_ == nullptr) return out;
+  const double res = tree_->getResolution(), g = grid.resolution_m();
+  for (const auto& [ky, kx] : columns) {
+    // The column's footprint [x_lo, x_lo + res) x [y_lo, y_lo + res): the grid cells whose
+    // centres lie in it.
+    const double x_lo = tree_->keyToCoord(static_cast<octomap::key_type>(kx)) - 0.5 * res;
+    const double y_lo = tree_->keyToCoord(static_cast<octomap::key_type>(ky)) - 0.5 * res;
+    const mapping::CellIndex a = grid.CellAt({x_lo + 0.5 * g - 1e-9, y_lo + 0.5 * g - 1e-9});
+    const mapping::CellIndex b = grid.CellAt({x_lo + res - 0.5 * g - 1e-9, y_lo + res - 0.5 * g - 1e-9});
+    for (int cy = a.y; cy <= b.y; ++cy) {
+      for (int cx = a.x; cx <= b.x; ++cx) out.push_back({cx, cy});
+    }
+  }
+  auto before = [](const mapping::CellIndex& p, const mapping::CellIndex& q) {
+    return p.y != q.y ? p.y < q.y : p.x < q.x;
+  };
+  std::sort(out.begin(), out.end(), before);
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<mapping::CellIndex> DepthMap::ObstacleCells(const mapping::OccupancyGrid& grid, double z_min_m,
+                                                        double z_max_m) const {
+  if (tree_ == nullptr || tree_->size() == 0) return {};
+  octomap::OcTreeKey lo, hi;
+  double x0, y0, z0, x1, y1, z1;
+  tree_->getMetricMin(x0, y0, z0);
+  tree_->getMetricMax(x1, y1, z1);
+  if (!tree_->coordToKeyChecked(x0, y0, 0.0, lo) || !tree_->coordToKeyChecked(x1, y1, 0.0, hi)) return {};
+  return ColumnCells(grid, ObstacleColumns(lo, hi, z_min_m, z_max_m));
+}
+
+const std::vector<mapping::CellIndex>& DepthMap::TrackedObstacleCells(const mapping::OccupancyGrid& grid,
+                                                                      double z_min_m, double z_max_m) {
+  const mapping::Vec2 origin = grid.lattice_origin_m();
+  if (!tracked_valid_ || z_min_m != tracked_z_min_m_ || z_max_m != tracked_z_max_m_ ||
+      grid.resolution_m() != tracked_grid_res_m_ || origin.x != tracked_grid_origin_m_.x ||
+      origin.y != tracked_grid_origin_m_.y) {
+    tracked_cells_ = ObstacleCells(grid, z_min_m, z_max_m);
+    tracked_columns_.clear();
+    if (tree_ != nullptr && tree_->size() > 0) {
+      double x0, y0, z0, x1, y1, z1;
+      tree_->getMetricMin(x0, y0, z0);
+      tree_->getMetricMax(x1, y1, z1);
+      octomap::OcTreeKey lo, hi;
+      if (tree_->coordToKeyChecked(x0, y0, 0.0, lo) && tree_->coordToKeyChecked(x1, y1, 0.0, hi)) {
+        tracked_columns_ = ObstacleColumns(lo, hi, z_min_m, z_max_m);
+      }
+    }
+    tracked_valid_ = true;
+    tracked_z_min_m_ = z_min_m;
+    tracked_z_max_m_ = z_max_m;
+    tracked_grid_res_m_ = grid.resolution_m();
+    tracked_grid_origin_m_ = origin;
+    changed_box_.reset();
+    return tracked_cells_;
+  }
+  if (!changed_box_ || tree_ == nullptr) return tracked_cells_;
+  octomap::OcTreeKey lo, hi;
+  const auto [a, b] = *changed_box_;
+  changed_box_.reset();
+  if (!tree_->coordToKeyChecked(a.x, a.y, 0.0, lo) || !tree_->coordToKeyChecked(b.x, b.y, 0.0, hi)) {
+    tracked_valid_ = false;  // outside the tree's range: read it all next time
+    return TrackedObstacleCells(grid, z_min_m, z_max_m);
+  }
+  // The columns in the box, read again; the others kept.
+  std::vector<Column> fresh = ObstacleColumns(lo, hi, z_min_m, z_max_m);
+  std::vector<Column> kept;
+  kept.reserve(tracked_columns_.size() + fresh.size());
+  for (const Column& c : tracked_columns_) {
+    const bool inside = c.first >= lo[1] && c.first <= hi[1] && c.second >= lo[0] && c.second <= hi[0];
+    if (!inside) kept.push_back(c);
+  }
+  std::vector<Column> merged;
+  merged.reserve(kept.size() + fresh.size());
+  std::merge(kept.begin(), kept.end(), fresh.begin(), fresh.end(), std::back_inserter(merged));
+  if (merged != tracked_columns_) {
+    tracked_columns_ = std::move(merged);
+    tracked_cells_ = ColumnCells(grid, tracked_columns_);
+  }
+  return tracked_cells_;
 }
 
 std::unique_ptr<octomap::OcTree> DepthMap::CropRoom(const RoomRegions& regions, int64_t room_id, double z_min_m,

@@ -33,12 +33,15 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "avs/v1/telemetry.pb.h"
 #include "octomap/OcTree.h"
 #include "offboard/mapping/geometry.h"
+#include "offboard/mapping/occupancy_grid.h"
 #include "offboard/views/room_octree.h"
 #include "offboard/world_model/room_regions.h"
 
@@ -101,6 +104,20 @@ class DepthMap {
   std::unique_ptr<octomap::OcTree> CropRoom(const RoomRegions& regions, int64_t room_id, double z_min_m,
                                             double z_max_m) const;
 
+  // The cells of `grid`'s lattice under occupied cells of the map whose centres lie in
+  // [z_min_m, z_max_m]: obstacles a body of that height meets, among them what a laser in
+  // one plane does not see (table tops, chair seats). A cell of the map covers the grid
+  // cells whose centres lie in its footprint. Ascending (y, then x), once each; empty
+  // before the first frame or for an empty height range.
+  std::vector<mapping::CellIndex> ObstacleCells(const mapping::OccupancyGrid& grid, double z_min_m,
+                                                double z_max_m) const;
+  // The same cells, kept up to date across calls: the map is read again only where frames
+  // were integrated since the previous call (the box their beams span), or everywhere when
+  // the heights or the grid's lattice differ from the previous call's. The reference
+  // stays valid until the next call.
+  const std::vector<mapping::CellIndex>& TrackedObstacleCells(const mapping::OccupancyGrid& grid, double z_min_m,
+                                                              double z_max_m);
+
  private:
   explicit DepthMap(const DepthMapOptions& options) : options_(options) {}
   std::unique_ptr<octomap::OcTree> NewTree() const;
@@ -113,6 +130,22 @@ class DepthMap {
   std::optional<octomath::Pose6D> last_integrated_pose_;
   double last_integrated_s_ = 0.0;
   DepthMapStats stats_;
+
+  // The map's (x, y) keys of columns holding an occupied cell in [z_min_m, z_max_m], in the
+  // key box [lo, hi] (x, y only), ascending by (y, x).
+  using Column = std::pair<int, int>;  // (ky, kx)
+  std::vector<Column> ObstacleColumns(octomap::OcTreeKey lo, octomap::OcTreeKey hi, double z_min_m,
+                                      double z_max_m) const;
+  std::vector<mapping::CellIndex> ColumnCells(const mapping::OccupancyGrid& grid,
+                                              const std::vector<Column>& columns) const;
+  // TrackedObstacleCells' state: the columns, the box (metric x, y) where frames were
+  // integrated since, and what the cells were computed for.
+  std::vector<Column> tracked_columns_;
+  std::vector<mapping::CellIndex> tracked_cells_;
+  bool tracked_valid_ = false;
+  double tracked_z_min_m_ = 0, tracked_z_max_m_ = 0, tracked_grid_res_m_ = 0;
+  mapping::Vec2 tracked_grid_origin_m_;
+  std::optional<std::pair<mapping::Vec2, mapping::Vec2>> changed_box_;
 };
 
 // The packed points of a frame (12 × point_count little-endian float32 bytes) as

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -43,6 +44,16 @@ std::vector<float> WallAhead(float depth) {
   return xyz;
 }
 
+// A patch `depth` ahead, half_width to either side and half_height up and down, a point
+// every 1.5 cm.
+std::vector<float> PatchAhead(float depth, float half_width, float half_height) {
+  std::vector<float> xyz;
+  for (float u = -half_width; u <= half_width; u += 0.015f) {
+    for (float v = -half_height; v <= half_height; v += 0.015f) xyz.insert(xyz.end(), {u, v, depth});
+  }
+  return xyz;
+}
+
 enum class Cell { kUnknown, kFree, kOccupied };
 Cell At(const octomap::OcTree& tree, double x, double y, double z) {
   const octomap::OcTreeNode* n = tree.search(x, y, z);
@@ -66,6 +77,74 @@ TEST(DepthMapTest, PointsLandWhereTheCameraLooksWithFreeSpaceInFront) {
   EXPECT_EQ(At(t, 2.05, 0.0, 1.6), Cell::kUnknown);  // above the patch
   EXPECT_EQ(map->stats().points_inserted, WallAhead(2.0f).size() / 3);
   EXPECT_EQ(map->revision(), 1u);
+}
+
+// ObstacleCells: the grid cells under occupied cells in the height band, each once; the
+// floor below it, free cells and cells above it are not obstacles.
+TEST(DepthMapTest, ObstacleCellsAreTheGridCellsUnderOccupiedCellsInTheHeightBand) {
+  auto map = DepthMap::Create({});
+  ASSERT_TRUE(map.ok());
+  const mapping::OccupancyGrid grid = *mapping::OccupancyGrid::Create(mapping::GridOptions{});  // 5 cm cells
+  EXPECT_TRUE(map->ObstacleCells(grid, 0.15, 1.5).empty()) << "no frame yet";
+  // From 1.0 m up, a patch 2 m ahead spanning heights 0.7 to 1.3 m (WallAhead).
+  ASSERT_TRUE(map->Add(Frame(10.0, WallAhead(2.0f), 0, 0, 1.0), {}).ok());
+  const std::vector<mapping::CellIndex> cells = map->ObstacleCells(grid, 0.15, 1.5);
+  ASSERT_FALSE(cells.empty());
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const mapping::Vec2 c = grid.CellCenter(cells[k]);
+    // Under the patch's cells: x in [2.0, 2.1), y in [-0.4, 0.4], give or take a cell.
+    EXPECT_GE(c.x, 1.9);
+    EXPECT_LT(c.x, 2.1);
+    EXPECT_LE(std::abs(c.y), 0.5);
+    if (k > 0) {
+      const mapping::CellIndex& p = cells[k - 1];
+      EXPECT_TRUE(p.y < cells[k].y || (p.y == cells[k].y && p.x < cells[k].x)) << "ascending, once each";
+    }
+  }
+  // Two grid cells across (10 cm map cells over 5 cm grid cells) and about 16 along.
+  EXPECT_GE(cells.size(), 2u * 16u);
+  // The band excludes it: below the patch, or above it.
+  EXPECT_TRUE(map->ObstacleCells(grid, 0.0, 0.6).empty());
+  EXPECT_TRUE(map->ObstacleCells(grid, 1.45, 2.0).empty());
+  EXPECT_TRUE(map->ObstacleCells(grid, 1.0, 0.5).empty()) << "an empty range";
+}
+
+// TrackedObstacleCells reads the map again only where frames changed it, and gives what
+// ObstacleCells gives over the whole map: cells added, cells cleared by later beams, cells
+// elsewhere kept.
+TEST(DepthMapTest, TrackedObstacleCellsFollowTheMapAsFramesClearAndAddObstacles) {
+  auto map = DepthMap::Create({});
+  ASSERT_TRUE(map.ok());
+  const mapping::OccupancyGrid grid = *mapping::OccupancyGrid::Create(mapping::GridOptions{});
+  auto same = [&](const char* when) {
+    const std::vector<mapping::CellIndex> full = map->ObstacleCells(grid, 0.15, 1.5);
+    const std::vector<mapping::CellIndex>& tracked = map->TrackedObstacleCells(grid, 0.15, 1.5);
+    EXPECT_EQ(tracked, full) << when;
+    return full;
+  };
+  EXPECT_TRUE(same("before any frame").empty());
+  ASSERT_TRUE(map->Add(Frame(10.0, WallAhead(2.0f), 0, 0, 1.0), {}).ok());
+  const std::vector<mapping::CellIndex> first = same("after the first patch");
+  ASSERT_FALSE(first.empty());
+  // Far away (x 10 m): a second patch; the first one's cells stay.
+  ASSERT_TRUE(map->Add(Frame(11.0, WallAhead(2.0f), 10.0, 0, 1.0), {}).ok());
+  const std::vector<mapping::CellIndex> both = same("after a patch elsewhere");
+  EXPECT_GT(both.size(), first.size());
+  EXPECT_TRUE(std::includes(both.begin(), both.end(), first.begin(), first.end(),
+                            [](const mapping::CellIndex& p, const mapping::CellIndex& q) {
+                              return p.y != q.y ? p.y < q.y : p.x < q.x;
+                            }));
+  // The first patch moved away: beams through where it was (a wider patch at 3 m) clear
+  // it, frame after frame.
+  for (int k = 0; k < 6; ++k) {
+    ASSERT_TRUE(map->Add(Frame(12.0 + k, PatchAhead(3.0f, 0.75f, 0.55f), 0.06 * (k % 2), 0, 1.0), {}).ok());
+  }
+  const std::vector<mapping::CellIndex> moved = same("after the first patch moved to 3 m");
+  for (const mapping::CellIndex& c : moved) {
+    const mapping::Vec2 p = grid.CellCenter(c);
+    EXPECT_FALSE(p.x > 1.85 && p.x < 2.15) << "still an obstacle at (" << p.x << ", " << p.y << ")";
+  }
+  EXPECT_NE(moved, both);
 }
 
 TEST(DepthMapTest, MapToOdomPlacesTheFrameInTheMap) {

@@ -38,6 +38,9 @@ absl::Status ValidateOptions(const WorldModelOptions& options) {
         "world model options: periods must be > 0 (place_map_max_period_s >= place_map_period_s) and the minimum "
         "changes >= 0");
   }
+  if (!std::isfinite(options.obstacle_min_height_m) || !std::isfinite(options.obstacle_max_height_m)) {
+    return absl::InvalidArgumentError("world model options: obstacle_min_height_m and obstacle_max_height_m must be finite");
+  }
   if (!std::isfinite(options.room_z_min_m) || !std::isfinite(options.room_z_max_m) ||
       options.room_z_max_m <= options.room_z_min_m) {
     return absl::InvalidArgumentError("world model options: need finite room_z_min_m < room_z_max_m");
@@ -397,7 +400,7 @@ absl::Status WorldModel::Refresh(double stamp_s) {
     last_geometry_s_ = stamp_s;
     AVS_ASSIGN_OR_RETURN(mapping::Costmap costmap,
                          mapping::Costmap::Build(mapper_.grid(), options_.costmap,
-                                                 last_costmap_ ? &*last_costmap_ : nullptr));
+                                                 last_costmap_ ? &*last_costmap_ : nullptr, ObstacleCells()));
     {
       absl::StatusOr<mapping::ReachableCells> reach =
           mapping::ReachableCells::Compute(costmap, robot->p, mapping::PlannerOptions{});
@@ -408,6 +411,12 @@ absl::Status WorldModel::Refresh(double stamp_s) {
   }
   RefreshBeliefs(stamp_s);
   return absl::OkStatus();
+}
+
+const std::vector<mapping::CellIndex>& WorldModel::ObstacleCells() {
+  static const std::vector<mapping::CellIndex> kNone;
+  if (!options_.depth_obstacles) return kNone;
+  return depth_.TrackedObstacleCells(mapper_.grid(), options_.obstacle_min_height_m, options_.obstacle_max_height_m);
 }
 
 void WorldModel::RefreshRegions(const mapping::Costmap* costmap) {

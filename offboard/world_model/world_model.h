@@ -79,6 +79,17 @@ struct WorldModelOptions {
   // up to above the tallest furniture.
   double room_z_min_m = -0.1;
   double room_z_max_m = 2.6;
+  // What the laser's one plane (0.3 m up) does not see and the robot's body (up to its
+  // mast, 1.5 m) meets: table tops, chair seats, shelves. Cells of the 3-D map occupied
+  // between these heights are obstacles of the costmaps (DepthMap::ObstacleCells,
+  // costmap.h extra obstacles): planned paths and views keep the robot's radius from
+  // them. The floor's voxel layer lies below the lower bound. Off by default: on cas_floor
+  // it kept the informed search from all but one collision in six episodes, but changes
+  // what the robot sees on its way enough to change the paper's Fig. 11 (d) run (the
+  // kitchen taken for an office and searched; tools/bench/RESULTS.md).
+  bool depth_obstacles = false;
+  double obstacle_min_height_m = 0.15;
+  double obstacle_max_height_m = 1.5;
   PlaceEvidenceOptions evidence;
   // Detections of one label closer than this are one object.
   double detection_merge_m = 0.5;
@@ -198,6 +209,11 @@ class WorldModel {
   const octomap::OcTree* octree() const { return depth_.tree(); }
   // The rooms' extents as of the last place-map refresh (same rooms as place_map()).
   const RoomRegions& room_regions() const { return regions_; }
+  // The 3-D map's obstacles as grid cells (obstacle_min_height_m, obstacle_max_height_m;
+  // DepthMap::TrackedObstacleCells), for every costmap built on mapper().grid(). Brought
+  // up to date where depth frames were integrated since the previous call; the reference
+  // stays valid until the next call. Not thread-safe (it fills the cache).
+  const std::vector<mapping::CellIndex>& ObstacleCells();
 
   // Room `room_id`'s 3-D grid: the map's cells in its region and between
   // room_z_min_m and room_z_max_m (DepthMap::CropRoom). nullptr for an unknown

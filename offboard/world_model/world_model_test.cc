@@ -25,7 +25,7 @@ class WorldModelTest : public ::testing::Test {
  protected:
   void SetUp() override { Start(/*cameras=*/false); }
 
-  void Start(bool cameras) {
+  void Start(bool cameras, const WorldModelOptions& options = {}) {
     SimDriveOptions o;
     o.cameras = cameras;
     auto drive = SimDrive::Create(o);
@@ -33,7 +33,7 @@ class WorldModelTest : public ::testing::Test {
     drive_ = std::move(*drive);
     auto knowledge = knowledge::LoadKnowledge();
     ASSERT_TRUE(knowledge.ok()) << knowledge.status();
-    auto model = WorldModel::Create({}, std::move(*knowledge));
+    auto model = WorldModel::Create(options, std::move(*knowledge));
     ASSERT_TRUE(model.ok()) << model.status();
     model_ = std::make_unique<WorldModel>(std::move(*model));
   }
@@ -285,6 +285,41 @@ TEST_F(WorldModelDepthTest, DepthPointsBecomeRoomOcTreesInsideRoomBounds) {
   ASSERT_TRUE(grid_export.ok());
   EXPECT_TRUE(ValidateOccupancyGrid(*grid_export).ok());
   EXPECT_GT(grid_export->width() * 0.05, 8.0);  // the corridor is 12 m long
+}
+
+// depth_obstacles: the kitchen's table top (0.75 m high, x 5.4-6.6, y 2.1-2.9), which the
+// laser at 0.3 m sees only as legs, becomes untraversable in the costmap built with the
+// model's obstacle cells; the free floor beside it does not. Off (the default): no cells.
+TEST_F(WorldModelDepthTest, WithDepthObstaclesTheTableTopTheLaserMissesIsAnObstacle) {
+  EXPECT_TRUE(model_->ObstacleCells().empty());
+  WorldModelOptions options;
+  options.depth_obstacles = true;
+  Start(/*cameras=*/true, options);
+  DriveTo(7.5, 5.0);
+  DriveTo(7.5, 2.8);
+  DriveTo(8.2, 1.5);
+  const std::vector<mapping::CellIndex>& cells = model_->ObstacleCells();
+  ASSERT_FALSE(cells.empty());
+  const mapping::OccupancyGrid& grid = model_->mapper().grid();
+  EXPECT_EQ(cells, model_->depth_map().ObstacleCells(grid, options.obstacle_min_height_m,
+                                                     options.obstacle_max_height_m));
+  const mapping::Costmap with = *mapping::Costmap::Build(grid, options.costmap, nullptr, cells);
+  const mapping::Costmap without = *mapping::Costmap::Build(grid, options.costmap);
+  // Over the table's footprint: cells the laser's costmap lets the robot into that the
+  // depth camera's obstacles block (the part of the top the camera saw on the way).
+  int newly_blocked = 0, blocked_without = 0, cells_in_footprint = 0;
+  for (double wx = 5.45; wx <= 6.55; wx += 0.1) {
+    for (double wy = 2.15; wy <= 2.85; wy += 0.1) {
+      const mapping::CellIndex c = grid.CellAt(ToMap(wx, wy));
+      ++cells_in_footprint;
+      blocked_without += !without.Traversable(c);
+      newly_blocked += without.Traversable(c) && !with.Traversable(c);
+    }
+  }
+  EXPECT_GE(newly_blocked, 5) << "of " << cells_in_footprint << "; " << blocked_without
+                                                    << " blocked by the laser's map alone";
+  // Open floor between the table and the corridor stays traversable.
+  EXPECT_TRUE(with.Traversable(grid.CellAt(ToMap(7.5, 3.6))));
 }
 
 TEST_F(WorldModelDepthTest, RoomOcTreesFollowTheRoomsAsTheyChange) {

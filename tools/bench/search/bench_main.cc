@@ -245,6 +245,7 @@ int Run(int argc, char** argv) {
   double unknown_mass_fraction = offboard::executive::ExecutiveOptions{}.distribution.unknown_mass_fraction;
   double keep_clear_m = -1;  // the robot config's robot_radius_m + safety_margin_m
   bool verbose = false, dry_run = false, plots = true;
+  bool depth_obstacles = offboard::world_model::WorldModelOptions{}.depth_obstacles;
   const GeneratedWorldsOptions generated_defaults;
   int64_t generated = 0, generated_seed = static_cast<int64_t>(generated_defaults.seed);
   std::string generated_rooms = absl::StrCat(generated_defaults.min_rooms, "..", generated_defaults.max_rooms);
@@ -324,6 +325,9 @@ int Run(int argc, char** argv) {
   flags.AddDouble("unknown-mass-fraction", &unknown_mass_fraction,
                   "share of a room's object probability on the cells of its OctoMap not seen yet, [0, 1) "
                   "(target_distribution.h unknown_mass_fraction): views look into what the map has not shown");
+  flags.AddBool("depth-obstacles", &depth_obstacles,
+                "the server's costmaps also hold what the depth camera saw occupied between 0.15 and 1.5 m (table "
+                "tops, chair seats: world_model.h depth_obstacles)");
   flags.AddDouble("place-map-period-s", &place_map_period_s,
                   "how often (robot time) the server refreshes the place map and beliefs; the server's default");
   flags.AddBool("verbose", &verbose, "print every decision and action of every trial to stderr");
@@ -473,6 +477,7 @@ int Run(int argc, char** argv) {
   resources->executive.max_view_rounds = static_cast<int>(max_view_rounds);
   resources->executive.distribution.unknown_mass_fraction = unknown_mass_fraction;
   resources->world_model.place_map_period_s = place_map_period_s;
+  resources->world_model.depth_obstacles = depth_obstacles;
   // Only targets some reachable pose lets the camera see (the oracle's views).
   spec.placement_check = SeeablePlacementCheck(*resources);
   std::vector<SkippedEpisodes> skipped;

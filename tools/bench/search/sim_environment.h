@@ -82,6 +82,7 @@ class SimSearchEnvironment : public offboard::executive::SearchEnvironment {
   EnvironmentCounts counts_;
   std::shared_ptr<const offboard::mapping::Costmap> costmap_;
   uint64_t costmap_scans_ = ~uint64_t{0};  // mapped scans the cached costmap is of
+  uint64_t costmap_depth_revision_ = ~uint64_t{0};  // and the depth map revision (its obstacle cells)
   BenchRobot::TelemetrySink sink_;
   double wall_s_ = 0, cpu_s_ = 0;
 };
