@@ -81,7 +81,7 @@ absl::StatusOr<Costmap> Costmap::Build(const OccupancyGrid& grid, const CostmapO
     const double d = std::sqrt(static_cast<double>(squared[i])) * r;
     map.clearance_m_[i] = static_cast<float>(d);
     const CellState s = map.states_[i];
-    if (s == CellState::kOccupied || occupied[i] || d < options.robot_radius_m ||
+    if (occupied[i] || d < options.robot_radius_m ||
         (s == CellState::kUnknown && !options.unknown_traversable)) {
       map.factor_[i] = kLethal;
       continue;

@@ -151,9 +151,9 @@ absl::StatusOr<DepthFrameOutcome> DepthMap::Add(const avs::v1::DepthPoints& fram
   if (tree_ == nullptr) tree_ = NewTree();
   const double max_range = std::min<double>(frame.range_max(), options_.octree.max_range_m);
   AVS_ASSIGN_OR_RETURN(views::InsertStats inserted, views::InsertDepthScan(scan, max_range, tree_.get()));
-  // Where this frame may have changed the map (TrackedObstacleCells): its beams, clipped at
-  // max_range, and a cell around them.
-  {
+  // Where this frame may have changed the map, for TrackedObstacleCells once it is in use:
+  // its beams, clipped at max_range, and a cell around them.
+  if (tracked_valid_) {
     const octomap::point3d& o = scan.sensor_origin_m;
     double x0 = o.x(), y0 = o.y(), x1 = o.x(), y1 = o.y();
     for (const octomap::point3d& p : scan.points_m) {
@@ -236,14 +236,18 @@ std::vector<mapping::CellIndex> DepthMap::ColumnCells(const mapping::OccupancyGr
   return out;
 }
 
-std::vector<mapping::CellIndex> DepthMap::ObstacleCells(const mapping::OccupancyGrid& grid, double z_min_m,
-                                                        double z_max_m) const {
-  if (tree_ == nullptr || tree_->size() == 0) return {};
-  octomap::OcTreeKey lo, hi;
+bool DepthMap::WholeMapKeys(octomap::OcTreeKey* lo, octomap::OcTreeKey* hi) const {
+  if (tree_ == nullptr || tree_->size() == 0) return false;
   double x0, y0, z0, x1, y1, z1;
   tree_->getMetricMin(x0, y0, z0);
   tree_->getMetricMax(x1, y1, z1);
-  if (!tree_->coordToKeyChecked(x0, y0, 0.0, lo) || !tree_->coordToKeyChecked(x1, y1, 0.0, hi)) return {};
+  return tree_->coordToKeyChecked(x0, y0, 0.0, *lo) && tree_->coordToKeyChecked(x1, y1, 0.0, *hi);
+}
+
+std::vector<mapping::CellIndex> DepthMap::ObstacleCells(const mapping::OccupancyGrid& grid, double z_min_m,
+                                                        double z_max_m) const {
+  octomap::OcTreeKey lo, hi;
+  if (!WholeMapKeys(&lo, &hi)) return {};
   return ColumnCells(grid, ObstacleColumns(lo, hi, z_min_m, z_max_m));
 }
 
@@ -253,17 +257,9 @@ const std::vector<mapping::CellIndex>& DepthMap::TrackedObstacleCells(const mapp
   if (!tracked_valid_ || z_min_m != tracked_z_min_m_ || z_max_m != tracked_z_max_m_ ||
       grid.resolution_m() != tracked_grid_res_m_ || origin.x != tracked_grid_origin_m_.x ||
       origin.y != tracked_grid_origin_m_.y) {
-    tracked_cells_ = ObstacleCells(grid, z_min_m, z_max_m);
-    tracked_columns_.clear();
-    if (tree_ != nullptr && tree_->size() > 0) {
-      double x0, y0, z0, x1, y1, z1;
-      tree_->getMetricMin(x0, y0, z0);
-      tree_->getMetricMax(x1, y1, z1);
-      octomap::OcTreeKey lo, hi;
-      if (tree_->coordToKeyChecked(x0, y0, 0.0, lo) && tree_->coordToKeyChecked(x1, y1, 0.0, hi)) {
-        tracked_columns_ = ObstacleColumns(lo, hi, z_min_m, z_max_m);
-      }
-    }
+    octomap::OcTreeKey lo, hi;
+    tracked_columns_ = WholeMapKeys(&lo, &hi) ? ObstacleColumns(lo, hi, z_min_m, z_max_m) : std::vector<Column>{};
+    tracked_cells_ = ColumnCells(grid, tracked_columns_);
     tracked_valid_ = true;
     tracked_z_min_m_ = z_min_m;
     tracked_z_max_m_ = z_max_m;

@@ -134,12 +134,15 @@ class DepthMap {
   // The map's (x, y) keys of columns holding an occupied cell in [z_min_m, z_max_m], in the
   // key box [lo, hi] (x, y only), ascending by (y, x).
   using Column = std::pair<int, int>;  // (ky, kx)
+  // The key box (x, y) of the whole map; false while it is empty.
+  bool WholeMapKeys(octomap::OcTreeKey* lo, octomap::OcTreeKey* hi) const;
   std::vector<Column> ObstacleColumns(octomap::OcTreeKey lo, octomap::OcTreeKey hi, double z_min_m,
                                       double z_max_m) const;
   std::vector<mapping::CellIndex> ColumnCells(const mapping::OccupancyGrid& grid,
                                               const std::vector<Column>& columns) const;
   // TrackedObstacleCells' state: the columns, the box (metric x, y) where frames were
-  // integrated since, and what the cells were computed for.
+  // integrated since (kept only once tracking is valid: until then the next call reads
+  // the whole map), and what the cells were computed for.
   std::vector<Column> tracked_columns_;
   std::vector<mapping::CellIndex> tracked_cells_;
   bool tracked_valid_ = false;

@@ -67,14 +67,14 @@ absl::StatusOr<executive::WorldSnapshot> SimSearchEnvironment::Snapshot(bool wit
   snap.map_to_odom.mutable_pose()->set_yaw(m.X_map_odom.yaw_rad);
   if (with_costmap) {
     const uint64_t scans = model_->mapper().stats().scans_inserted;
-    const uint64_t depth = model_->depth_map().revision();
-    if (costmap_ == nullptr || scans != costmap_scans_ || depth != costmap_depth_revision_) {
-      absl::StatusOr<offboard::mapping::Costmap> built = offboard::mapping::Costmap::Build(
-          model_->mapper().grid(), costmap_options_, nullptr, model_->ObstacleCells());
+    const std::vector<offboard::mapping::CellIndex>& obstacles = model_->ObstacleCells();  // none unless on
+    if (costmap_ == nullptr || scans != costmap_scans_ || obstacles != costmap_obstacles_) {
+      absl::StatusOr<offboard::mapping::Costmap> built =
+          offboard::mapping::Costmap::Build(model_->mapper().grid(), costmap_options_, nullptr, obstacles);
       if (!built.ok()) return built.status();
       costmap_ = std::make_shared<const offboard::mapping::Costmap>(std::move(*built));
       costmap_scans_ = scans;
-      costmap_depth_revision_ = depth;
+      costmap_obstacles_ = obstacles;
     }
     snap.costmap = costmap_;
   }

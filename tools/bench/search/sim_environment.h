@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "offboard/executive/executive.h"
@@ -82,7 +83,7 @@ class SimSearchEnvironment : public offboard::executive::SearchEnvironment {
   EnvironmentCounts counts_;
   std::shared_ptr<const offboard::mapping::Costmap> costmap_;
   uint64_t costmap_scans_ = ~uint64_t{0};  // mapped scans the cached costmap is of
-  uint64_t costmap_depth_revision_ = ~uint64_t{0};  // and the depth map revision (its obstacle cells)
+  std::vector<offboard::mapping::CellIndex> costmap_obstacles_;  // and the depth obstacles it holds
   BenchRobot::TelemetrySink sink_;
   double wall_s_ = 0, cpu_s_ = 0;
 };
