@@ -27,15 +27,30 @@
 //             near the middle of the image, as in a search's views), other
 //             depth noise and other negative poses.
 // Bins are the nominal values, so a jittered view never counts in a nearer or
-// more frontal bin than its own. The held-out set runs last, so its figures
-// are the ones tools/bench/report.py keeps.
+// more frontal bin than its own. The held-out set runs after the tuning set,
+// so where their figures share a name the held-out ones are what
+// tools/bench/report.py keeps.
+//
+// A third set, BM_InSituRecall (runs last; its figures have names of their
+// own): the targets in situ in the shipped office world cas_floor, seen the
+// way a search's views see them. For each target 8 placements (seed 11) by
+// the paper's rules: the cereal box on a surface in a kitchen, the stapler in
+// an office or meeting room, the mug in any room but a corridor
+// (sim::SampleObjectPlacement). Views of each: the robot at horizontal
+// distance d ∈ {1.2, 1.6, 2} m from the target at bearings every 30° around
+// it (0° on its front axis), facing it, the pan-tilt unit aimed at its centre
+// (864 poses). A pose is dropped if the robot's 0.25 m circle collides or it
+// is outside every room, and a view is dropped if the target's centre is not
+// seen (the pixel it projects to shows another surface, by the renderer's
+// surface ids): what is left are the views that count. Each view asks only
+// for its target (as PROCESSVIEW does); a hit is the same as above.
 //
 // Figures (user counters). Times are the CPU time of the detecting thread with
 // OpenCV's own threading off (cv::setNumThreads(0)), i.e. what one core
 // spends per frame, which the other users of this shared 2-core machine do
 // not inflate; the wall-clock time is reported beside each as <name>_wall.
-// Timing frames: every 8th target view and every 20th negative of both sets
-// (92 frames).
+// Timing frames: every 8th target view and every 20th negative of the tuning
+// and held-out sets (92 frames).
 //   detector_ms_per_frame              one Detect() for one label (the view's
 //                                      target; cereal_box in negative views):
 //                                      what a search's PROCESSVIEW asks for
@@ -63,6 +78,24 @@
 //   detector_false_frame_rate_confident  the same for false detections with
 //                                      confidence ≥ 0.5
 //   detector_position_error_p50_m/_p90_m  of true positives
+// In situ (BM_InSituRecall), over the views that count:
+//   detector_recall_in_situ            fraction whose target is found within
+//                                      0.15 m of its true centre
+//   detector_recall_in_situ_<label>    the same per target
+//   detector_recall_in_situ_confident  counting only confidence ≥ 0.5
+//   in_situ_d<cm>cm                    per distance bin
+//   in_situ_front, in_situ_side, in_situ_back  bearing within ±45° of the
+//                                      target's front axis, of its back axis,
+//                                      or neither
+//   in_situ_views, in_situ_views_<label>, in_situ_views_d<cm>cm,
+//   in_situ_views_<front|side|back>    how many views counted
+//   in_situ_false_frame_rate           fraction with a detection of the target
+//                                      label away from the truth (cas_floor
+//                                      holds no targets of its own)
+//   in_situ_position_error_p50_m/_p90_m  of true positives
+//   in_situ_poses, in_situ_poses_not_free, in_situ_hidden  poses tried, not
+//                                      free or outside the rooms, target's
+//                                      centre not seen
 // BM_MatchOneView times the matcher alone, AVX-512 and portable.
 //
 // Run from the repo root: build/bin/detector_benchmark [--held_out_seed=N]
@@ -73,7 +106,8 @@
 // --detector_options reads the detector's options from a YAML mapping with
 // the keys of object_detector.h (as under perception.detector in a robot
 // config) instead of the defaults. --dump_dir writes DIR/<set>_views.csv
-// (one line per frame: what was there, what was found) and a PNG of every
+// (one line per frame: what was there, what was found; for in_situ the
+// off-axis columns hold the bearing) and a PNG of every
 // missed or falsely detected frame with the detections (green: true, red:
 // false) and the target's true centre (blue) drawn.
 #include <time.h>
@@ -194,6 +228,12 @@ struct ViewSet {
 constexpr ViewSet kTuning{"tuning", false};
 constexpr ViewSet kHeldOut{"held_out", true};
 constexpr uint64_t kTuningSeed = 7;
+// The in-situ set (header comment): its name (for --dump_dir), seed,
+// placements per target and distances.
+constexpr ViewSet kInSitu{"in_situ", false};
+constexpr uint64_t kInSituSeed = 11;
+constexpr int kInSituPlacements = 8;
+constexpr double kInSituDistancesM[] = {1.2, 1.6, 2.0};
 
 // Command-line options of this program (parsed before Google Benchmark's).
 struct ProgramOptions {
@@ -209,6 +249,22 @@ ProgramOptions& Options() {
 
 uint64_t Seed(const ViewSet& set) { return set.jitter ? Options().held_out_seed : kTuningSeed; }
 
+// The depth image from `pinhole` (registered with the colour image) with the
+// Kinect's noise and range (NaN outside 0.5–4 m).
+void RenderNoisyDepth(render::Renderer& renderer, const sim::World& world, const render::PinholeCamera& pinhole,
+                      std::mt19937_64& rng, cv::Mat* depth) {
+  if (!renderer.RenderDepth(world, pinhole, depth).ok()) Die("render depth");
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (int r = 0; r < depth->rows; ++r) {
+    float* row = depth->ptr<float>(r);
+    for (int c = 0; c < depth->cols; ++c) {
+      const double z = row[c];
+      const double noisy = std::isfinite(z) ? z + 0.0015 * z * z * unit(rng) : z;
+      row[c] = noisy >= 0.5 && noisy <= 4.0 ? static_cast<float>(noisy) : std::numeric_limits<float>::quiet_NaN();
+    }
+  }
+}
+
 // Renders one view; the depth image is rendered from the same camera and
 // given the Kinect's noise and range.
 Frame Render(render::Renderer& renderer, const sim::World& world, const render::RgbCamera& camera,
@@ -216,16 +272,7 @@ Frame Render(render::Renderer& renderer, const sim::World& world, const render::
   const render::PinholeCamera pinhole = Check(camera.At(X_map_base, pan_rad, tilt_rad), "camera pose");
   Frame f;
   if (!renderer.RenderColor(world, pinhole, &f.image).ok()) Die("render colour");
-  if (!renderer.RenderDepth(world, pinhole, &f.depth).ok()) Die("render depth");
-  std::normal_distribution<double> unit(0.0, 1.0);
-  for (int r = 0; r < f.depth.rows; ++r) {
-    float* row = f.depth.ptr<float>(r);
-    for (int c = 0; c < f.depth.cols; ++c) {
-      const double z = row[c];
-      const double noisy = std::isfinite(z) ? z + 0.0015 * z * z * unit(rng) : z;
-      row[c] = noisy >= 0.5 && noisy <= 4.0 ? static_cast<float>(noisy) : std::numeric_limits<float>::quiet_NaN();
-    }
-  }
+  RenderNoisyDepth(renderer, world, pinhole, rng, &f.depth);
   f.K = ToPerception(pinhole.intrinsics());
   f.X_map_optical = ToPerception(pinhole.X_map_optical());
   return f;
@@ -355,7 +402,7 @@ const Data& GetData(const ViewSet& set) {
 }
 
 // A spread of frames for timing: every 8th target view and every 20th
-// negative of both sets.
+// negative of the tuning and held-out sets.
 std::vector<const Frame*> TimingFrames() {
   std::vector<const Frame*> frames;
   for (const ViewSet* set : {&kTuning, &kHeldOut}) {
@@ -519,16 +566,22 @@ class Dump {
   std::FILE* csv_ = nullptr;
 };
 
+// Views with their target and how many of them it was found in.
+struct Tally {
+  int views = 0;
+  int found = 0;
+  void Count(bool hit) {
+    ++views;
+    if (hit) ++found;
+  }
+  double Rate() const { return views > 0 ? static_cast<double>(found) / views : std::nan(""); }
+};
+
 // Precision and recall over every rendered view of a set (one pass; the time
 // is the detector's over all frames).
 void BM_RenderedRecall(benchmark::State& state, const ViewSet& set) {
   const std::shared_ptr<const ObjectDetector> detector = GetDetector();
   const Data& data = GetData(set);
-  struct Tally {
-    int views = 0;
-    int found = 0;
-    double Rate() const { return views > 0 ? static_cast<double>(found) / views : std::nan(""); }
-  };
   std::map<std::string, Tally> recall;  // by figure name
   int false_frames = 0;
   int confident_false_frames = 0;
@@ -602,6 +655,130 @@ void BM_RenderedRecall(benchmark::State& state, const ViewSet& set) {
 }
 BENCHMARK_CAPTURE(BM_RenderedRecall, tuning, kTuning)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_CAPTURE(BM_RenderedRecall, held_out, kHeldOut)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Where a bearing around the object lies: within ±45° of its front axis, of
+// its back axis, or neither.
+const char* Side(double bearing_deg) {
+  const double b = std::abs(bearing_deg);
+  return b <= 45.0 ? "front" : b >= 135.0 ? "back" : "side";
+}
+
+// Recall on the targets in situ in cas_floor, seen from wherever a search's
+// views stand (header comment). Each view is rendered, detected and dropped
+// as it goes (the set is not kept), so the time is rendering and detecting.
+void BM_InSituRecall(benchmark::State& state) {
+  const std::shared_ptr<const ObjectDetector> detector = GetDetector();
+  const sim::World cas = Check(sim::LoadWorld("tools/sim/worlds/cas_floor.yaml"), "world");
+  const render::RgbCamera camera = Check(render::RgbCamera::Create(), "camera");
+  std::map<std::string, Tally> recall;  // by figure name
+  std::map<std::string, int> views;     // visible views, by figure name
+  int poses = 0;
+  int not_free = 0;
+  int hidden = 0;
+  int false_frames = 0;
+  std::vector<double> position_errors;
+  for (auto _ : state) {
+    recall.clear();
+    views.clear();
+    poses = not_free = hidden = false_frames = 0;
+    position_errors.clear();
+    // Placements and depth noise draw from streams of their own, so --no_depth
+    // sees the same placements and views.
+    std::mt19937_64 placement_rng(kInSituSeed);
+    std::mt19937_64 noise_rng(kInSituSeed + 1);
+    Dump dump(kInSitu);
+    int frames = 0;
+    for (const std::string& target : kTargets) {
+      const sim::ObjectLabel label = *sim::ParseObjectLabel(target);
+      for (int k = 0; k < kInSituPlacements; ++k) {
+        const sim::ObjectSpec spec =
+            Check(sim::SampleObjectPlacement(cas, label, "target", sim::PaperTargetRooms(label), placement_rng),
+                  "target placement");
+        const sim::World world = Check(sim::WithObjects(cas, {spec}), "target placement");
+        const int object_index = world.FindObject("target");
+        const sim::Object& object = world.objects()[static_cast<size_t>(object_index)];
+        const render::Vec3 c_map{object.X_map_object.p.x, object.X_map_object.p.y,
+                                 object.z_m + 0.5 * object.size_m[2]};
+        render::Renderer renderer = Check(render::Renderer::Create(world), "renderer");
+        for (double d : kInSituDistancesM) {
+          for (int step = 0; step < 12; ++step) {
+            const double bearing_deg = step <= 6 ? 30.0 * step : 30.0 * step - 360.0;  // (−180, 180]
+            // The object's front faces its local −y.
+            const double a = object.X_map_object.yaw_rad - std::numbers::pi / 2 + bearing_deg * kDeg;
+            const sim::Vec2 p{c_map.x + d * std::cos(a), c_map.y + d * std::sin(a)};
+            ++poses;
+            if (world.RoomAt(p) < 0 || world.obstacles().CircleCollision(p, 0.25, {0.0, 1.5})) {
+              ++not_free;
+              continue;
+            }
+            const double heading = std::atan2(c_map.y - p.y, c_map.x - p.x);
+            const double tilt = std::atan2(1.4 - c_map.z, d);  // positive looks down
+            const render::PinholeCamera pinhole = Check(camera.At({p, heading}, 0.0, tilt), "camera pose");
+            Frame f;
+            cv::Mat surface_ids;
+            if (!renderer.RenderColor(world, pinhole, &f.image, &surface_ids).ok()) Die("render colour");
+            // Visible: the ray through the target's centre meets the target first.
+            const std::optional<render::Pixel> px = pinhole.Project(c_map);
+            if (!px || !pinhole.InImage(*px) ||
+                surface_ids.at<int32_t>(static_cast<int>(std::lround(px->v)), static_cast<int>(std::lround(px->u))) !=
+                    render::EncodeSurfaceId(render::SurfaceKind::kObject, object_index)) {
+              ++hidden;
+              continue;
+            }
+            if (!Options().no_depth) RenderNoisyDepth(renderer, world, pinhole, noise_rng, &f.depth);
+            f.K = ToPerception(pinhole.intrinsics());
+            f.X_map_optical = ToPerception(pinhole.X_map_optical());
+            f.target = target;
+            f.p_map_target = cv::Vec3d(c_map.x, c_map.y, c_map.z);
+            f.distance_m = f.actual_distance_m = d;
+            f.off_axis_deg = f.actual_off_axis_deg = bearing_deg;
+            // Only the view's target, as a search's PROCESSVIEW asks.
+            absl::StatusOr<std::vector<Detection>> found =
+                detector->Detect(f.image, f.depth, f.K, LabelSelection::Of({target}));
+            if (!found.ok()) Die(std::string(found.status().message()));
+            LocateInFrame(f.X_map_optical, &*found);
+            bool hit = false;
+            bool confident_hit = false;
+            std::vector<bool> truth;
+            for (const Detection& det : *found) {
+              const double error = cv::norm(*det.p_frame_m - f.p_map_target);
+              truth.push_back(det.label == target && error <= kTruePositiveRadiusM);
+              if (truth.back()) {
+                if (!hit) position_errors.push_back(error);
+                hit = true;
+                confident_hit = confident_hit || det.confidence >= kExecutiveMinConfidence;
+              }
+            }
+            if (std::find(truth.begin(), truth.end(), false) != truth.end()) ++false_frames;
+            dump.Add(frames++, f, *found, truth, hit);
+            const std::string d_cm = std::to_string(static_cast<int>(std::lround(d * 100)));
+            const std::string side = Side(bearing_deg);
+            recall["detector_recall_in_situ"].Count(hit);
+            recall["detector_recall_in_situ_" + target].Count(hit);
+            recall["detector_recall_in_situ_confident"].Count(confident_hit);
+            recall["in_situ_d" + d_cm + "cm"].Count(hit);
+            recall["in_situ_" + side].Count(hit);
+            for (const std::string& bin : {std::string(), "_" + target, "_d" + d_cm + "cm", "_" + side}) {
+              ++views["in_situ_views" + bin];
+            }
+          }
+        }
+      }
+    }
+  }
+  for (const auto& [name, tally] : recall) state.counters[name] = tally.Rate();
+  for (const auto& [name, n] : views) state.counters[name] = n;
+  const int n = views["in_situ_views"];
+  state.counters["in_situ_false_frame_rate"] = n > 0 ? static_cast<double>(false_frames) / n : std::nan("");
+  state.counters["in_situ_position_error_p50_m"] = Percentile(position_errors, 0.5);
+  state.counters["in_situ_position_error_p90_m"] = Percentile(position_errors, 0.9);
+  state.counters["in_situ_poses"] = poses;
+  state.counters["in_situ_poses_not_free"] = not_free;
+  state.counters["in_situ_hidden"] = hidden;
+  state.counters["in_situ_placements"] = static_cast<double>(kTargets.size()) * kInSituPlacements;
+  state.counters["in_situ_seed"] = static_cast<double>(kInSituSeed);
+}
+BENCHMARK(BM_InSituRecall)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Takes this program's own flags out of argv; false (after a message) on a bad one.
 bool ParseProgramFlags(int* argc, char** argv) {

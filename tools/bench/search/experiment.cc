@@ -35,19 +35,6 @@ bool IsCorridor(const sim::Room& r) { return r.category == sim::RoomCategory::kC
 
 }  // namespace
 
-std::function<bool(const sim::Room&)> PaperTargetRooms(sim::ObjectLabel target) {
-  switch (target) {
-    case sim::ObjectLabel::kCerealBox:
-      return [](const sim::Room& r) { return r.category == sim::RoomCategory::kKitchen; };
-    case sim::ObjectLabel::kStapler:
-      return [](const sim::Room& r) {
-        return r.category == sim::RoomCategory::kOffice || r.category == sim::RoomCategory::kMeetingRoom;
-      };
-    default:  // the mug (and any other target): any room but a corridor
-      return [](const sim::Room& r) { return !IsCorridor(r); };
-  }
-}
-
 uint64_t EpisodeSeed(uint64_t base_seed, const std::string& world, const std::string& target, int start_index,
                      int placement_index) {
   uint64_t h = 1469598103934665603ULL;
@@ -119,7 +106,7 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec, st
           const uint64_t seed = EpisodeSeed(spec.seed, w.name, target, s, k);
           std::mt19937_64 rng(seed);
           absl::StatusOr<sim::ObjectSpec> placement =
-              sim::SampleObjectPlacement(*w.world, *label, "target", PaperTargetRooms(*label), rng);
+              sim::SampleObjectPlacement(*w.world, *label, "target", sim::PaperTargetRooms(*label), rng);
           // Draws the check refuses are drawn again from the same stream.
           for (int draw = 1; placement.ok() && spec.placement_check; ++draw) {
             const absl::Status refused = spec.placement_check(w, *start, *placement);
@@ -129,7 +116,7 @@ absl::StatusOr<std::vector<TrialSpec>> PlanTrials(const ExperimentSpec& spec, st
                                                            placement->on.value_or("a given position"), ": ", refused.message(), ")"));
               break;
             }
-            placement = sim::SampleObjectPlacement(*w.world, *label, "target", PaperTargetRooms(*label), rng);
+            placement = sim::SampleObjectPlacement(*w.world, *label, "target", sim::PaperTargetRooms(*label), rng);
           }
           if (!placement.ok()) {
             if (skipped == nullptr) {

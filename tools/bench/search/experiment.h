@@ -66,9 +66,6 @@ struct ExperimentSpec {
   int max_placement_draws = 50;
 };
 
-// The paper's rooms for a target: where it may be placed.
-std::function<bool(const sim::Room&)> PaperTargetRooms(sim::ObjectLabel target);
-
 uint64_t EpisodeSeed(uint64_t base_seed, const std::string& world, const std::string& target, int start_index,
                      int placement_index);
 

@@ -1,5 +1,6 @@
 // The worlds in tools/sim/worlds/ load and are what they claim to be: the paper's
 // test floor (§VIII) and its three-room environment (Fig. 11).
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <set>
@@ -137,21 +138,21 @@ TEST(SimShippedWorldsTest, CasFloorTakesThePapersTargets) {
   auto w = LoadWorld("tools/sim/worlds/cas_floor.yaml");
   ASSERT_TRUE(w.ok()) << w.status();
   std::mt19937_64 rng(1);
-  // §VIII-A footnote 4: cereal box in the kitchen, stapler in an office or the
-  // meeting room, mug in any room but the corridor.
-  const std::vector<std::pair<ObjectLabel, std::function<bool(const Room&)>>> protocol = {
-      {ObjectLabel::kCerealBox, [](const Room& r) { return r.category == RoomCategory::kKitchen; }},
-      {ObjectLabel::kStapler,
-       [](const Room& r) { return r.category == RoomCategory::kOffice || r.category == RoomCategory::kMeetingRoom; }},
-      {ObjectLabel::kMug, [](const Room& r) { return r.category != RoomCategory::kCorridor; }},
+  // §VIII-A footnote 4 (PaperTargetRooms): cereal box in the kitchen, stapler in an office or
+  // the meeting room, mug in any room but the corridor.
+  const std::vector<std::pair<ObjectLabel, std::vector<RoomCategory>>> protocol = {
+      {ObjectLabel::kCerealBox, {RoomCategory::kKitchen}},
+      {ObjectLabel::kStapler, {RoomCategory::kOffice, RoomCategory::kMeetingRoom}},
+      {ObjectLabel::kMug, {RoomCategory::kOffice, RoomCategory::kMeetingRoom, RoomCategory::kKitchen}},
   };
-  for (const auto& [label, rooms] : protocol) {
+  for (const auto& [label, categories] : protocol) {
     for (int trial = 0; trial < 20; ++trial) {
-      auto target = SampleObjectPlacement(*w, label, "target", rooms, rng);
+      auto target = SampleObjectPlacement(*w, label, "target", PaperTargetRooms(label), rng);
       ASSERT_TRUE(target.ok()) << target.status();
       auto with = WithObjects(*w, {*target});
       ASSERT_TRUE(with.ok()) << with.status();
-      EXPECT_TRUE(rooms(with->rooms()[static_cast<size_t>(with->objects().back().room)]));
+      const RoomCategory room = with->rooms()[static_cast<size_t>(with->objects().back().room)].category;
+      EXPECT_NE(std::find(categories.begin(), categories.end(), room), categories.end()) << Name(label);
     }
   }
 }

@@ -558,6 +558,17 @@ absl::StatusOr<World> WithObjects(const World& world, std::vector<ObjectSpec> ob
   return out;
 }
 
+std::function<bool(const Room&)> PaperTargetRooms(ObjectLabel target) {
+  switch (target) {
+    case ObjectLabel::kCerealBox:
+      return [](const Room& r) { return r.category == RoomCategory::kKitchen; };
+    case ObjectLabel::kStapler:
+      return [](const Room& r) { return r.category == RoomCategory::kOffice || r.category == RoomCategory::kMeetingRoom; };
+    default:
+      return [](const Room& r) { return r.category != RoomCategory::kCorridor; };
+  }
+}
+
 absl::StatusOr<ObjectSpec> SampleObjectPlacement(const World& world, ObjectLabel label, std::string id,
                                                  const std::function<bool(const Room&)>& room_filter,
                                                  std::mt19937_64& rng, int max_attempts) {

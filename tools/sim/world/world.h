@@ -251,4 +251,9 @@ absl::StatusOr<ObjectSpec> SampleObjectPlacement(const World& world, ObjectLabel
                                                  const std::function<bool(const Room&)>& room_filter,
                                                  std::mt19937_64& rng, int max_attempts = 500);
 
+// The rooms the paper places a search target in (§VIII-B, footnote 4): the cereal box in
+// kitchens, the stapler in offices and meeting rooms, the mug (and any other label) in any
+// room but a corridor. A room filter for SampleObjectPlacement.
+std::function<bool(const Room&)> PaperTargetRooms(ObjectLabel target);
+
 }  // namespace avs::sim
