@@ -235,7 +235,17 @@ avs::v1::Plan PlanToProto(const planner::SearchPlan& plan) {
 
 SearchExecutive::SearchExecutive(avs::v1::Search search, knowledge::Knowledge knowledge, SearchEnvironment* env,
                                  ExecutiveOptions options)
-    : search_(std::move(search)), knowledge_(std::move(knowledge)), env_(env), options_(std::move(options)) {}
+    : search_(std::move(search)),
+      knowledge_(std::move(knowledge)),
+      env_(env),
+      options_(std::move(options)),
+      detector_recall_(options_.detector_recall),
+      sensor_(options_.sensor) {
+  if (const auto it = options_.target_recall.find(search_.target_label()); it != options_.target_recall.end()) {
+    detector_recall_ = it->second;
+    sensor_.miss_probability_near = sensor_.miss_probability_far = 1.0 - it->second;
+  }
+}
 
 int SearchExecutive::decisions() const {
   std::lock_guard<std::mutex> lock(mu_);
@@ -275,14 +285,52 @@ void SearchExecutive::OfferCandidate(const avs::v1::Detection& detection, const 
   if (detection.label() != search_.target_label() || detection.confidence() < options_.detection_min_confidence) {
     return;
   }
-  std::lock_guard<std::mutex> lock(mu_);
-  if (found_ || candidate_) return;
-  // The robot's stream reports in the odom frame: Confirm() checks those once in the map.
+  std::string agreed;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (found_) return;
+    const avs::v1::Vector3& p = detection.position();
+    if (from != nullptr && detection.header().frame_id() == "map") {
+      const std::optional<Sighting> earlier = RecordSighting(detection, *from);
+      if (earlier) {
+        found_ = detection;
+        candidate_.reset();
+        candidate_view_.reset();
+        agreed = AgreementNote(detection, *from, *earlier);
+      }
+    }
+    if (agreed.empty()) {
+      if (candidate_) return;
+      // The robot's stream reports in the odom frame: Confirm() checks those once in the map.
+      if (detection.header().frame_id() != "odom" && GaveUpAt(p.x(), p.y(), p.z())) return;
+      candidate_ = detection;
+      candidate_view_.reset();
+      if (from != nullptr) candidate_view_ = *from;
+    }
+  }
+  if (!agreed.empty()) EmitNote(agreed);
+}
+
+std::string SearchExecutive::AgreementNote(const avs::v1::Detection& detection, const views::View& from,
+                                           const Sighting& earlier) {
   const avs::v1::Vector3& p = detection.position();
-  if (detection.header().frame_id() != "odom" && GaveUpAt(p.x(), p.y(), p.z())) return;
-  candidate_ = detection;
-  candidate_view_.reset();
-  if (from != nullptr) candidate_view_ = *from;
+  return absl::StrFormat("%s confirmed: two views %.1f m apart placed it %.2f m apart, at (%.2f, %.2f, %.2f)",
+                         detection.label(), std::hypot(from.x_m - earlier.camera_x, from.y_m - earlier.camera_y),
+                         Distance3(p, earlier.x, earlier.y, earlier.z), p.x(), p.y(), p.z());
+}
+
+std::optional<SearchExecutive::Sighting> SearchExecutive::RecordSighting(const avs::v1::Detection& detection,
+                                                                       const views::View& from) {
+  if (!options_.confirm_detections || !options_.confirm_by_agreement) return std::nullopt;
+  const avs::v1::Vector3& p = detection.position();
+  for (const Sighting& s : sightings_) {
+    if (Distance3(p, s.x, s.y, s.z) <= options_.confirm_radius_m &&
+        std::hypot(from.x_m - s.camera_x, from.y_m - s.camera_y) >= options_.confirm_min_baseline_m) {
+      return s;
+    }
+  }
+  sightings_.push_back(Sighting{p.x(), p.y(), p.z(), from.x_m, from.y_m});
+  return std::nullopt;
 }
 
 SearchExecutive::RejectedSite* SearchExecutive::RejectedSiteAt(double x, double y, double z) {
@@ -367,6 +415,7 @@ bool SearchExecutive::Confirm() {
   }
   const avs::v1::Detection* match = nullptr;
   std::vector<avs::v1::Detection> seen;
+  const views::View* taken = nullptr;
   absl::StatusOr<bool> r = absl::UnavailableError("no confirming view");
   for (const views::View& v : poses) {
     EmitNote(absl::StrFormat("%s detected at (%.2f, %.2f, %.2f): confirming it from (%.2f, %.2f), %.1f m away",
@@ -374,13 +423,17 @@ bool SearchExecutive::Confirm() {
     seen.clear();
     r = ProcessView(v, next_view_id_++, &seen);
     if (!r.ok() && r.status().code() == absl::StatusCode::kCancelled) return false;
-    if (r.ok()) break;
+    if (r.ok()) {
+      taken = &v;
+      break;
+    }
   }
   for (const avs::v1::Detection& det : seen) {
     if (det.confidence() < options_.detection_min_confidence) continue;
     const double e = Distance3(det.position(), p.x, p.y, z);
     if (e <= options_.confirm_radius_m && (match == nullptr || det.confidence() > match->confidence())) match = &det;
   }
+  std::string agreed;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (match != nullptr) {
@@ -389,11 +442,26 @@ bool SearchExecutive::Confirm() {
       RejectedSite* site = RejectedSiteAt(p.x, p.y, z);
       if (site == nullptr) site = &rejected_.emplace_back(RejectedSite{p.x, p.y, z, 0});
       ++site->count;
+      // What the view did see elsewhere is a sighting like any view's, and may agree with
+      // an earlier one.
+      for (const avs::v1::Detection& det : seen) {
+        if (det.confidence() < options_.detection_min_confidence || det.header().frame_id() != "map") continue;
+        if (const std::optional<Sighting> earlier = RecordSighting(det, *taken); earlier && !found_) {
+          found_ = det;
+          agreed = AgreementNote(det, *taken, *earlier);
+        }
+      }
     }
   }
   if (match != nullptr) {
     EmitNote(absl::StrFormat("%s confirmed: the second view saw it %.2f m from the first", c->label(),
                              Distance3(match->position(), p.x, p.y, z)));
+    return true;
+  }
+  if (!agreed.empty()) {
+    EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (the second view did not see it there)",
+                             c->label(), p.x, p.y, z));
+    EmitNote(agreed);
     return true;
   }
   EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (%s): the search goes on", c->label(), p.x, p.y, z,
@@ -845,7 +913,7 @@ absl::Status SearchExecutive::CalculateViews(int64_t room_id, const WorldSnapsho
   RoomRecord& rec = rooms_[room_id];
   rec.views_calculated = true;
   rec.search_s = plan->plan.total_cost_s;
-  rec.search_success_probability = rv.covered_fraction * options_.detector_recall;
+  rec.search_success_probability = rv.covered_fraction * detector_recall_;
   EmitNote(absl::StrFormat("CALCULATEVIEWS room %d%s: %d views of %d candidates cover %.0f%% of where the %s may be "
                            "(p=%.2f in the room), %.0f s to process",
                            room_id,
@@ -862,7 +930,7 @@ void SearchExecutive::ApplyMiss(int64_t room_id, const views::View& view) {
   auto it = room_views_.find(room_id);
   if (it == room_views_.end() || !it->second.distribution || it->second.tree == nullptr) return;
   absl::StatusOr<views::MissUpdate> update =
-      views::ApplyMissedView(*it->second.tree, view, options_.views.camera, options_.sensor, &*it->second.distribution);
+      views::ApplyMissedView(*it->second.tree, view, options_.views.camera, sensor_, &*it->second.distribution);
   if (!update.ok()) return;
   missed_views_[room_id].push_back(view);
   rooms_[room_id].searched_fraction = update->beta;
@@ -878,7 +946,7 @@ absl::StatusOr<views::TargetDistribution> SearchExecutive::RoomDistribution(int6
   auto it = missed_views_.find(room_id);
   if (it == missed_views_.end()) return dist;
   for (const views::View& v : it->second) {
-    (void)views::ApplyMissedView(*geometry.tree, v, options_.views.camera, options_.sensor, &*dist);
+    (void)views::ApplyMissedView(*geometry.tree, v, options_.views.camera, sensor_, &*dist);
   }
   return dist;
 }
@@ -942,7 +1010,7 @@ absl::StatusOr<bool> SearchExecutive::SearchRoom(int64_t room_id, planner::Switc
     planner::CandidateView v;
     v.id = static_cast<int64_t>(base_id + k);
     v.probability = std::clamp(p_room * rv.gains[k], 0.0, 1.0);
-    v.detection_probability = options_.detector_recall;
+    v.detection_probability = detector_recall_;
     v.process_s = options_.view_process_s;
     problem.views.push_back(v);
     problem.travel_from_robot_s.push_back(travel(snap->robot_x_m, snap->robot_y_m, snap->robot_yaw_rad, rv.views[k]));

@@ -154,12 +154,25 @@ struct ExecutiveOptions {
   // at the capture (on three_rooms, odometry drifting while the body was pressed against
   // a table put the box 4.1 m from where it was). The object itself survives it, within
   // the detector's recall. A place whose candidates failed
-  // confirm_attempts_per_location times gives no more candidates. Off: the first detection
-  // is the find.
+  // confirm_attempts_per_location times gives no more candidates (no more views aimed at
+  // it). Off: the first detection is the find.
   bool confirm_detections = true;
   double confirm_distance_m = 1.2;
   double confirm_radius_m = 0.5;
   int confirm_attempts_per_location = 2;
+  // The second view need not be the aimed one: with confirm_by_agreement, a view's detection
+  // within confirm_radius_m of one an earlier view made from at least confirm_min_baseline_m
+  // away (camera positions; turning on the spot is one viewpoint, from which a look-alike
+  // repeats) is the find too, whether or not an aimed view missed the target in between, and
+  // also at a place that gives no more candidates. Why: the detector's recall on a small
+  // target seen the way a search's views see it is far below its recall facing the target
+  // (detector_benchmark's in-situ set, targets placed in cas_floor and seen from all sides
+  // at 1.2-2 m: stapler 0.50, mug 0.74, cereal box 0.98, against 0.91-1.0 facing them on
+  // the lab table), so an aimed view that misses is weak evidence against a detection; two
+  // viewpoints placing it together are what the rule asks for, and the detector's false
+  // detections are 0 % of that set's frames and of the negative views.
+  bool confirm_by_agreement = true;
+  double confirm_min_baseline_m = 0.3;
   // A room's views are planned on its 3-D map as it is at CALCULATEVIEWS; the robot maps
   // more of the room while it takes them (a desk behind the one it came in by). When they
   // are all processed without the target and β, the searched fraction over the room's map
@@ -171,6 +184,12 @@ struct ExecutiveOptions {
   int max_view_rounds = 3;
   double regrown_beta_drop = 0.1;
   double detector_recall = 0.9;  // p(detect | in view): the POMDP's detection probability
+  // p(detect | in view) for a target label where it is not detector_recall (e.g. as measured in
+  // situ: detector_benchmark's detector_recall_in_situ_<label>). A search for that label plans
+  // with it (the POMDP, a room's success probability) and updates the room's distribution after
+  // a miss with a sensor model that misses with 1 − it at every distance (replacing `sensor`'s
+  // miss probabilities). Values in (0, 1].
+  std::map<std::string, double> target_recall;
   double view_process_s = 5.0;   // pan/tilt, settle, capture, detect at a view
   double turn_rate_radps = 0.8;  // for travel times between views
   int look_around_turns = 3;     // CALCULATEVIEWS: turns of 2π / turns in place first
@@ -268,6 +287,13 @@ class SearchExecutive {
   struct RejectedSite;
   RejectedSite* RejectedSiteAt(double x, double y, double z);
   bool GaveUpAt(double x, double y, double z);
+  // confirm_by_agreement: an earlier view's sighting that agrees with this detection (map
+  // frame) from a viewpoint confirm_min_baseline_m away, if there is one; else the detection
+  // is kept as a sighting from `from`'s camera position. Needs mu_.
+  struct Sighting;
+  std::optional<Sighting> RecordSighting(const avs::v1::Detection& detection, const views::View& from);
+  static std::string AgreementNote(const avs::v1::Detection& detection, const views::View& from,
+                                   const Sighting& earlier);
   // A candidate from the robot's stream waits for Confirm() (a drive stops for it).
   bool CandidatePending() const;
   // The candidate, if any, checked with a second view (ExecutiveOptions::confirm_detections);
@@ -299,6 +325,10 @@ class SearchExecutive {
   const knowledge::Knowledge knowledge_;
   SearchEnvironment* const env_;
   const ExecutiveOptions options_;
+  // The target's p(detect | in view) and sensor model: options_.target_recall's if it has the
+  // target label, else options_.detector_recall and options_.sensor.
+  double detector_recall_;
+  views::SensorModel sensor_;
 
   std::map<int64_t, RoomRecord> rooms_;
   std::map<int64_t, RoomViews> room_views_;
@@ -339,6 +369,13 @@ class SearchExecutive {
     int count = 0;  // candidates there that the second view did not confirm
   };
   std::vector<RejectedSite> rejected_;
+  // Every detection of the target a view made (map frame) and where that view's camera stood
+  // (confirm_by_agreement).
+  struct Sighting {
+    double x = 0, y = 0, z = 0;
+    double camera_x = 0, camera_y = 0;
+  };
+  std::vector<Sighting> sightings_;
   int decisions_ = 0;
   int views_ = 0;
   double trajectory_m_ = 0.0;

@@ -204,7 +204,7 @@ class OpenFloor : public SearchEnvironment {
   double NowS() override { return now_s_; }
   void Sleep(double seconds) override { now_s_ += seconds; }
   void Emit(avs::v1::SearchEvent event) override { events_.push_back(std::move(event)); }
-  void ReportSearchedFraction(int64_t, const std::string&, double) override {}
+  void ReportSearchedFraction(int64_t, const std::string&, double beta) override { betas_.push_back(beta); }
   void ReportDeadEnd(int64_t placeholder_id) override { dead_ends_.push_back(placeholder_id); }
   bool Ended() override { return false; }
 
@@ -223,6 +223,8 @@ class OpenFloor : public SearchEnvironment {
   }
   // Every command sent (stops too), in order: command id i is commands()[i - 1].
   const std::vector<avs::v1::Command>& commands() const { return commands_; }
+  // The searched fractions β reported, in order.
+  const std::vector<double>& betas() const { return betas_; }
   // The placeholders reported as dead ends, in order.
   const std::vector<int64_t>& dead_ends() const { return dead_ends_; }
   // Per view id, each ProcessView command sent for it as the straight drive it asks of the
@@ -253,6 +255,7 @@ class OpenFloor : public SearchEnvironment {
   std::vector<avs::v1::CommandResult> results_;
   std::vector<avs::v1::SearchEvent> events_;
   std::vector<int64_t> dead_ends_;
+  std::vector<double> betas_;
   uint64_t next_id_ = 0;
   double now_s_ = 0;
   double robot_x_ = 0, robot_y_ = 0;  // map frame
@@ -520,20 +523,73 @@ TEST(ExecutiveTest, ADetectionTheSecondViewDoesNotRepeatIsNoFind) {
   EXPECT_EQ(ViewCommands(env).size(), 9u);
 }
 
-// Something at one place that looks like the target from the frontier method's own views
-// but never from a view aimed at it: two confirmations fail, then that place gives no more
-// candidates — every later view sees it, and none of them is taken for a find.
+SearchOutcome RunFrontier(OpenFloor* env, const ExecutiveOptions& options) {
+  avs::v1::Search search;
+  search.set_method(avs::v1::SEARCH_METHOD_FRONTIER);
+  search.set_target_label("cereal_box");
+  SearchExecutive executive(search, knowledge::Knowledge{}, env, options);
+  return executive.Run();
+}
+
+int NotesWith(const std::vector<std::string>& notes, const std::string& text) {
+  return static_cast<int>(
+      std::count_if(notes.begin(), notes.end(), [&](const std::string& n) { return n.find(text) != std::string::npos; }));
+}
+
+// Without confirm_by_agreement: something at one place that looks like the target from the
+// frontier method's own views but never from a view aimed at it. Two confirmations fail,
+// then that place gives no more candidates — every later view sees it, and none of them is
+// taken for a find.
 TEST(ExecutiveTest, APlaceWhoseDetectionsTwiceFailedConfirmationGivesNoMoreCandidates) {
   OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
   // Views 1 and 3 are the two confirmations; from view 4 on every view would confirm.
   for (int n : {0, 2, 4, 5, 6, 7, 8, 9, 10, 11}) env.ViewSees(n, {CerealBoxAt(1.5, 0.5, 0.8)});
-  const SearchOutcome outcome = RunFrontier(&env);
+  ExecutiveOptions options;
+  options.confirm_by_agreement = false;
+  const SearchOutcome outcome = RunFrontier(&env, options);
   EXPECT_EQ(outcome.state, avs::v1::SEARCH_STATE_EXHAUSTED) << outcome.reason;
   EXPECT_EQ(ViewCommands(env).size(), 10u);  // eight of its own, two confirmations
   const std::vector<std::string> notes = env.Notes();
   EXPECT_EQ(std::count_if(notes.begin(), notes.end(),
                           [](const std::string& n) { return n.find("not confirmed") != std::string::npos; }),
             2);
+}
+
+// With confirm_by_agreement (the default), the same views: the frontier method looks around
+// at four headings from the start (views 0, 2 and 4 there, with the aimed views 1 and 3 in
+// between), then from (2.5, 0) after its drive. Views from one spot are one viewpoint: views
+// 0 and 2 agree but do not confirm, and both aimed views miss, so the place gives no more
+// candidates. The first view from (2.5, 0) places the box with them: that is the find,
+// without a third aimed view.
+TEST(ExecutiveTest, TwoViewpointsThatPlaceTheTargetTogetherConfirmItThoughTheAimedViewsMissedIt) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  for (int n : {0, 2, 4}) env.ViewSees(n, {CerealBoxAt(1.5, 0.5, 0.8)});
+  env.ViewSees(6, {CerealBoxAt(1.56, 0.46, 0.82)});
+  const SearchOutcome outcome = RunFrontier(&env);
+  ASSERT_EQ(outcome.state, avs::v1::SEARCH_STATE_FOUND) << outcome.reason;
+  EXPECT_NEAR(outcome.found->position().x(), 1.56, 1e-6);
+  const std::vector<avs::v1::Command> views = ViewCommands(env);
+  ASSERT_EQ(views.size(), 7u);  // four from the start, two aimed, one from (2.5, 0)
+  ExpectAimedAt(views[1].process_view(), 1.5, 0.5);
+  ExpectAimedAt(views[3].process_view(), 1.5, 0.5);
+  EXPECT_NEAR(views[6].process_view().pose().x(), 2.5, 1e-6);
+  const std::vector<std::string> notes = env.Notes();
+  EXPECT_EQ(NotesWith(notes, "not confirmed"), 2);
+  EXPECT_EQ(NotesWith(notes, "cereal_box confirmed: two views 2.5 m apart"), 1);
+}
+
+// Views from two places that put the box more than confirm_radius_m apart do not agree:
+// the search goes on to its end without the target.
+TEST(ExecutiveTest, TwoViewpointsThatPlaceTheTargetApartAreNoFind) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8)});
+  env.ViewSees(5, {CerealBoxAt(1.5, 1.2, 0.8)});  // 0.7 m from the first, from (2.5, 0)
+  const SearchOutcome outcome = RunFrontier(&env);
+  EXPECT_EQ(outcome.state, avs::v1::SEARCH_STATE_EXHAUSTED) << outcome.reason;
+  EXPECT_FALSE(outcome.found.has_value());
+  const std::vector<std::string> notes = env.Notes();
+  EXPECT_EQ(NotesWith(notes, "not confirmed"), 2);
+  EXPECT_EQ(NotesWith(notes, "confirmed: two views"), 0);
 }
 
 // The first view's detection was placed by the robot with the correction the command
@@ -638,6 +694,29 @@ TEST(ExecutiveTest, WithUnknownMassAViewLooksIntoThePartOfTheRoomTheMapHasNotSee
     EXPECT_EQ(RunInformed(&env, options).state, avs::v1::SEARCH_STATE_EXHAUSTED) << share;
     EXPECT_EQ(AViewFaces(env, -1.75, -1.75), share > 0.0) << "unknown mass " << share;
   }
+}
+
+// target_recall: a search for a target the detector finds in half the views that show it
+// takes less off the room's distribution with each view that misses (the sensor model misses
+// with 0.5, not 0.1), so β after the first view is lower; a recall given for another label
+// changes nothing.
+TEST(ExecutiveTest, ATargetsRecallSetsHowMuchAMissedViewSearches) {
+  auto first_beta = [](const ExecutiveOptions& options) {
+    OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""),
+                  /*counter=*/true);
+    env.MakeAKitchenWithACounter();
+    EXPECT_EQ(RunInformed(&env, options).state, avs::v1::SEARCH_STATE_EXHAUSTED);
+    EXPECT_FALSE(env.betas().empty());
+    return env.betas().empty() ? -1.0 : env.betas().front();
+  };
+  const double by_default = first_beta(ExecutiveOptions{});
+  ExecutiveOptions half;
+  half.target_recall = {{"cereal_box", 0.5}};
+  ExecutiveOptions other;
+  other.target_recall = {{"stapler", 0.5}};
+  EXPECT_GT(by_default, 0.0);
+  EXPECT_LT(first_beta(half), 0.8 * by_default);
+  EXPECT_DOUBLE_EQ(first_beta(other), by_default);
 }
 
 // Off (confirm_detections false): the first detection is the find.

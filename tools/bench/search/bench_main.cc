@@ -246,6 +246,7 @@ int Run(int argc, char** argv) {
   double keep_clear_m = -1;  // the robot config's robot_radius_m + safety_margin_m
   bool verbose = false, dry_run = false, plots = true;
   bool depth_obstacles = offboard::world_model::WorldModelOptions{}.depth_obstacles;
+  std::string target_recall;
   const GeneratedWorldsOptions generated_defaults;
   int64_t generated = 0, generated_seed = static_cast<int64_t>(generated_defaults.seed);
   std::string generated_rooms = absl::StrCat(generated_defaults.min_rooms, "..", generated_defaults.max_rooms);
@@ -325,6 +326,10 @@ int Run(int argc, char** argv) {
   flags.AddDouble("unknown-mass-fraction", &unknown_mass_fraction,
                   "share of a room's object probability on the cells of its OctoMap not seen yet, [0, 1) "
                   "(target_distribution.h unknown_mass_fraction): views look into what the map has not shown");
+  flags.AddString("target-recall", &target_recall,
+                  "comma-separated LABEL=RECALL, RECALL in (0, 1]: the search for that target plans with this "
+                  "p(detect | in view) and a sensor model missing with 1 - it (executive.h target_recall; e.g. "
+                  "detector_benchmark's detector_recall_in_situ_<label>); other targets keep 0.9");
   flags.AddBool("depth-obstacles", &depth_obstacles,
                 "the server's costmaps also hold what the depth camera saw occupied between 0.15 and 1.5 m (table "
                 "tops, chair seats: world_model.h depth_obstacles)");
@@ -401,6 +406,20 @@ int Run(int argc, char** argv) {
   if (!(unknown_mass_fraction >= 0 && unknown_mass_fraction < 1)) {
     return Usage("--unknown-mass-fraction: must be in [0, 1)");
   }
+  std::map<std::string, double> recall_by_target;
+  for (const std::string& item : SplitList(target_recall)) {
+    const std::vector<std::string> kv = absl::StrSplit(item, '=');
+    double recall = 0;
+    if (kv.size() != 2 || !absl::SimpleAtod(kv[1], &recall)) {
+      return Usage("--target-recall: '" + item + "' is not LABEL=RECALL");
+    }
+    const std::optional<sim::ObjectLabel> label = sim::ParseObjectLabel(kv[0]);
+    if (!label || !sim::Info(*label).is_target) {
+      return Usage("--target-recall: '" + kv[0] + "' is not a target label (cereal_box, stapler, mug)");
+    }
+    if (!(recall > 0 && recall <= 1)) return Usage("--target-recall: " + kv[0] + "'s recall must be in (0, 1]");
+    recall_by_target[kv[0]] = recall;
+  }
   if (keep_clear_m != -1 && !(keep_clear_m >= 0 && keep_clear_m <= 2)) {
     return Usage("--costmap-keep-clear-m: must be in [0, 2]");
   }
@@ -476,6 +495,7 @@ int Run(int argc, char** argv) {
   }
   resources->executive.max_view_rounds = static_cast<int>(max_view_rounds);
   resources->executive.distribution.unknown_mass_fraction = unknown_mass_fraction;
+  resources->executive.target_recall = recall_by_target;
   resources->world_model.place_map_period_s = place_map_period_s;
   resources->world_model.depth_obstacles = depth_obstacles;
   // Only targets some reachable pose lets the camera see (the oracle's views).
