@@ -578,6 +578,23 @@ TEST(ExecutiveTest, TwoViewpointsThatPlaceTheTargetTogetherConfirmItThoughTheAim
   EXPECT_EQ(NotesWith(notes, "cereal_box confirmed: two views 2.5 m apart"), 1);
 }
 
+// The aimed view misses the candidate but sees the box where the first view also had it
+// (its second detection): those two viewpoints, 0.38 m apart, agree, and that is the find.
+TEST(ExecutiveTest, TheAimedViewsDetectionElsewhereAgreesWithTheFirstViewsOther) {
+  OpenFloor env(Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""), Result(avs::v1::COMMAND_OUTCOME_SUCCEEDED, ""));
+  env.ViewSees(0, {CerealBoxAt(1.5, 0.5, 0.8), CerealBoxAt(1.5, 1.2, 0.8)});
+  env.ViewSees(1, {CerealBoxAt(1.52, 1.18, 0.8)});
+  const SearchOutcome outcome = RunFrontier(&env);
+  ASSERT_EQ(outcome.state, avs::v1::SEARCH_STATE_FOUND) << outcome.reason;
+  EXPECT_NEAR(outcome.found->position().y(), 1.18, 1e-6);
+  const std::vector<avs::v1::Command> views = ViewCommands(env);
+  ASSERT_EQ(views.size(), 2u);
+  ExpectAimedAt(views[1].process_view(), 1.5, 0.5);
+  const std::vector<std::string> notes = env.Notes();
+  EXPECT_EQ(NotesWith(notes, "cereal_box at (1.50, 0.50, 0.80) not confirmed"), 1);
+  EXPECT_EQ(NotesWith(notes, "cereal_box confirmed: two views 0.4 m apart"), 1);
+}
+
 // Views from two places that put the box more than confirm_radius_m apart do not agree:
 // the search goes on to its end without the target.
 TEST(ExecutiveTest, TwoViewpointsThatPlaceTheTargetApartAreNoFind) {
