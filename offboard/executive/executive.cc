@@ -446,9 +446,10 @@ bool SearchExecutive::Confirm() {
       // an earlier one.
       for (const avs::v1::Detection& det : seen) {
         if (det.confidence() < options_.detection_min_confidence || det.header().frame_id() != "map") continue;
-        if (const std::optional<Sighting> earlier = RecordSighting(det, *taken); earlier && !found_) {
+        if (const std::optional<Sighting> earlier = RecordSighting(det, *taken)) {
           found_ = det;
           agreed = AgreementNote(det, *taken, *earlier);
+          break;
         }
       }
     }
@@ -458,15 +459,12 @@ bool SearchExecutive::Confirm() {
                              Distance3(match->position(), p.x, p.y, z)));
     return true;
   }
-  if (!agreed.empty()) {
-    EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (the second view did not see it there)",
-                             c->label(), p.x, p.y, z));
-    EmitNote(agreed);
-    return true;
-  }
-  EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (%s): the search goes on", c->label(), p.x, p.y, z,
-                           r.ok() ? "the second view did not see it there" : std::string(r.status().message())));
-  return false;
+  EmitNote(absl::StrFormat("%s at (%.2f, %.2f, %.2f) not confirmed (%s)%s", c->label(), p.x, p.y, z,
+                           r.ok() ? "the second view did not see it there" : std::string(r.status().message()),
+                           agreed.empty() ? ": the search goes on" : ""));
+  if (agreed.empty()) return false;
+  EmitNote(agreed);
+  return true;
 }
 
 SearchOutcome SearchExecutive::Run() {
